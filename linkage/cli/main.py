@@ -14,6 +14,9 @@ from linkage.cli.common import CLIError
 # ``register(parser)`` (adds its options) and ``run(args) -> int``.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "geometry": ("geometry_cmd", "closure geometry: place the mechanism, map the valid (r, R) range"),
+    "sweep": ("sweep_cmd", "parameter sweeps on Dask (local or a cluster), resumable, to netCDF; plots"),
+    "lyapunov": ("lyapunov_cmd", "Lyapunov spectrum (Benettin/QR), physical or full space, with error bars"),
+    "angles": ("angles_cmd", "angle criterion of hyperbolicity: statistics and histogram of phi"),
 }
 
 

@@ -1,0 +1,238 @@
+"""Angle criterion of hyperbolicity: forward unstable vector and backward adjoint vector on a checkpointed orbit.
+
+Memory: the reference orbit is stored only at checkpoints, every ``C`` intervals, and each segment
+between two checkpoints is recomputed during the backward pass. With ``K`` intervals, state
+dimension ``n`` and coordinate dimension ``q`` (p physical or n full) the method holds
+``ceil(K/C) (n + q + 1)`` floats of checkpoints, ``C (q^2 + q)`` floats of one segment's matrices
+and forward vectors, and one float per recorded angle (plus its time). The default
+``C = sqrt(K (n + q + 1) / (q^2 + q))`` minimises the first two, O(sqrt(K)) in all. The price is
+the recomputation: the forward pass carries 1 tangent column, the backward pass q columns, so
+the total cost is that of (q + 1) tangent columns over the orbit (storing every matrix instead
+would cost q columns and K q^2 floats).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from analysis.system import System, check_step, check_system
+from analysis.tangent import TangentMap, check_duration, check_interval, check_state
+
+STAT_KEYS = ("phi_min", "phi_q001", "phi_q01", "phi_median", "phi_mean", "n")
+
+
+def angle_statistics(phi: np.ndarray) -> dict[str, float]:
+    """Minimum, 0.1 % and 1 % quantiles, median, mean (radians) and count of the angles ``phi`` (m,)."""
+    phi = np.asarray(phi, dtype=float).ravel()
+    if phi.size == 0:
+        raise ValueError("phi is empty: no angles were recorded (increase T or lower every)")
+    return {
+        "phi_min": float(phi.min()),
+        "phi_q001": float(np.quantile(phi, 0.001)),
+        "phi_q01": float(np.quantile(phi, 0.01)),
+        "phi_median": float(np.median(phi)),
+        "phi_mean": float(phi.mean()),
+        "n": int(phi.size),
+    }
+
+
+def angle_histogram(phi: np.ndarray, bins: int = 100, *, degrees: bool = False
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Probability density of ``phi`` on ``[0, pi/2]`` (or ``[0, 90]`` degrees): ``(density (bins,), edges (bins+1,))``."""
+    phi = np.asarray(phi, dtype=float)
+    top = 90.0 if degrees else math.pi / 2
+    return np.histogram(np.degrees(phi) if degrees else phi, bins=bins, range=(0.0, top), density=True)
+
+
+def default_checkpoint(K: int, n: int, q: int) -> int:
+    """Intervals per checkpoint segment minimising the memory of ``K`` intervals (see the module docstring)."""
+    return max(1, min(K, math.ceil(math.sqrt(K * (n + q + 1) / (q * q + q)))))
+
+
+@dataclasses.dataclass
+class AngleResult:
+    """Angles ``phi = pi/2 - beta`` between the unstable direction and the stable+neutral subspace.
+
+    Attributes
+    ----------
+    t : (m,) times of the angles. phi : (m,) angles in radians, in [0, pi/2].
+    stats : :func:`angle_statistics` of ``phi``. physical : True if computed in the physical
+    tangent space (p x p maps ``A_k = B_{k+1}^T M_k B_k``), False in the full n-space.
+    lambda1_forward, lambda1_adjoint : growth rates of the forward and the adjoint vector
+        (both estimate the largest exponent; a check that both have converged).
+    checkpoint : intervals per segment; n_checkpoints; memory_floats : floats held at the peak
+        (checkpoints + one segment + angles). dt, every, T : step, steps per interval, time spanned
+        by the angles; forward_transient, backward_transient : alignment times not recorded.
+    wall_s : wall-clock seconds.
+    """
+
+    t: np.ndarray
+    phi: np.ndarray
+    stats: dict[str, float]
+    physical: bool
+    lambda1_forward: float
+    lambda1_adjoint: float
+    checkpoint: int
+    n_checkpoints: int
+    memory_floats: int
+    dt: float
+    every: int
+    T: float
+    forward_transient: float
+    backward_transient: float
+    wall_s: float
+    system: str
+    params: dict[str, Any]
+
+    def histogram(self, bins: int = 100, *, degrees: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """See :func:`angle_histogram`."""
+        return angle_histogram(self.phi, bins, degrees=degrees)
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON fields of ``linkage angles --json`` (plus a few extras)."""
+        return {**self.stats, "physical": self.physical, "T": self.T, "dt": self.dt,
+                "every": self.every, "lambda1_forward": self.lambda1_forward,
+                "lambda1_adjoint": self.lambda1_adjoint, "checkpoint": self.checkpoint,
+                "memory_bytes": 8 * self.memory_floats, "wall_s": self.wall_s,
+                "system": self.system, "params": self.params}
+
+
+def _plan(system: System, dt: float, every: int, T: float, forward_transient: float | None,
+          backward_transient: float | None) -> tuple[int, int, int, float, float]:
+    check_interval("every", every)
+    check_step(dt, every)
+    T = check_duration("T", T, positive=True)
+    ft = min(0.1 * T, 100.0) if forward_transient is None else forward_transient
+    bt = min(0.1 * T, 100.0) if backward_transient is None else backward_transient
+    ft = check_duration("forward_transient", ft)
+    bt = check_duration("backward_transient", bt)
+    tau = dt * every
+    Km = round(T / tau)
+    if Km < 1:
+        raise ValueError(f"T = {T:g} is shorter than one interval dt*every = {tau:g}; increase T")
+    return round(ft / tau), Km, round(bt / tau), ft, bt
+
+
+def hyperbolicity_angles(
+    system: System,
+    x0: np.ndarray | None = None,
+    *,
+    dt: float,
+    T: float,
+    every: int = 10,
+    transient: float = 0.0,
+    forward_transient: float | None = None,
+    backward_transient: float | None = None,
+    physical: bool = True,
+    checkpoint: int | None = None,
+    t0: float = 0.0,
+    seed: int | None = 0,
+    progress: Callable[[int, int], None] | None = None,
+) -> AngleResult:
+    """Angles between the unstable direction and the stable+neutral subspace along one orbit.
+
+    The forward vector ``v_{k+1} ~ A_k v_k`` converges to the most unstable direction; the adjoint
+    vector ``u_k ~ A_k^T u_{k+1}``, iterated backwards along the same orbit (the discrete form of
+    ``du/dt = -F'(x)^T u`` in reverse time), converges to the normal of the sum of all other
+    Oseledets subspaces. With ``beta`` the angle between them, ``phi = pi/2 - beta = arcsin|v.u|``.
+
+    Parameters
+    ----------
+    dt : step. every : steps per interval (one matrix ``A_k``, one angle). T : time spanned by the
+    recorded angles. transient : state-only time first. forward_transient / backward_transient :
+    alignment of v at the start and of u at the end, not recorded (default ``min(0.1 T, 100)``
+    each). physical : physical tangent space (p x p maps) or the full n-space. checkpoint :
+    intervals per recomputed segment (default: memory-optimal, see the module docstring; ``K``
+    stores everything). seed : initial state and the random initial vectors.
+    """
+    system = check_system(system)
+    Kf, Km, Kb, _ft, _bt = _plan(system, dt, every, T, forward_transient, backward_transient)
+    transient = check_duration("transient", transient)
+    K = Kf + Km + Kb
+    tm = TangentMap(system, physical=physical)
+    q, n = tm.q, system.dim
+    C = default_checkpoint(K, n, q) if checkpoint is None else check_interval("checkpoint", checkpoint)
+    C = min(C, K)
+    tau = dt * every
+    t_start = time.perf_counter()
+    rng = np.random.default_rng(seed)
+
+    x = check_state(system, x0, seed)
+    t = float(t0)
+    n_tr = round(transient / dt)
+    if n_tr:
+        x = np.asarray(system.advance(x, t, dt, n_tr), dtype=float)
+        t += n_tr * dt
+    t_orbit = t
+    total_work = K + (K - (Kf // C) * C)
+    work = 0
+
+    # forward pass: one tangent column; checkpoints every C intervals
+    ncp = (K + C - 1) // C
+    cp_x = np.empty((ncp, n))
+    cp_v = np.empty((ncp, q))
+    v = rng.standard_normal(q)
+    v /= np.linalg.norm(v)
+    B = tm.basis(x)
+    logf = 0.0
+    for k in range(K):
+        if k % C == 0:
+            cp_x[k // C] = x
+            cp_v[k // C] = v
+        x, w, B = tm.advance(x, t_orbit + k * tau, dt, every, v[:, None], B)
+        nv = float(np.linalg.norm(w))
+        if Kf <= k < Kf + Km:
+            logf += math.log(nv)
+        v = w[:, 0] / nv
+        work += 1
+        if progress is not None and work % 256 == 0:
+            progress(work, total_work)
+
+    # backward pass: recompute each segment's matrices, iterate the adjoint vector backwards
+    phi = np.empty(Km)
+    u = rng.standard_normal(q)
+    u /= np.linalg.norm(u)
+    logb = 0.0
+    A = np.empty((C, q, q))
+    V = np.empty((C, q))
+    for j in range(ncp - 1, -1, -1):
+        k0 = j * C
+        m = min(C, K - k0)
+        if k0 + m <= Kf:  # this segment and all earlier ones lie in the forward transient
+            break
+        xs, vs = cp_x[j].copy(), cp_v[j].copy()
+        Bs = tm.basis(xs)
+        for i in range(m):
+            V[i] = vs
+            xs, A[i], Bs = tm.matrix(xs, t_orbit + (k0 + i) * tau, dt, every, Bs)
+            w = A[i] @ vs
+            vs = w / np.linalg.norm(w)
+            work += 1
+            if progress is not None and work % 256 == 0:
+                progress(work, total_work)
+        for i in range(m - 1, -1, -1):
+            k = k0 + i
+            w = A[i].T @ u
+            nu = float(np.linalg.norm(w))
+            u = w / nu
+            if Kf <= k < Kf + Km:
+                logb += math.log(nu)
+                phi[k - Kf] = math.asin(min(1.0, abs(float(V[i] @ u))))
+    if progress is not None:
+        progress(total_work, total_work)
+    t_phi = t_orbit + (Kf + np.arange(Km)) * tau
+    mem = ncp * (n + q + 1) + C * (q * q + q) + 2 * Km
+    return AngleResult(
+        t=t_phi, phi=phi, stats=angle_statistics(phi), physical=tm.physical,
+        lambda1_forward=logf / (Km * tau), lambda1_adjoint=logb / (Km * tau), checkpoint=C,
+        n_checkpoints=ncp, memory_floats=int(mem), dt=float(dt), every=int(every), T=Km * tau,
+        forward_transient=Kf * tau, backward_transient=Kb * tau,
+        wall_s=time.perf_counter() - t_start, system=getattr(system, "name", "?"),
+        params=dict(getattr(system, "params", {})),
+    )

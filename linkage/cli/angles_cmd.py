@@ -1,0 +1,96 @@
+"""Angle criterion of hyperbolicity: statistics and histogram of the angles phi between the unstable direction and the stable+neutral subspace.
+
+Examples:
+  linkage angles --system potential --mu 0.39 --nu 1.5 --T 2000 --json
+  linkage angles --system hinge --torque energy --mu 0.12 --plot angles.png
+  linkage angles --system hinge --torque self --mu 0.06 --full-space --json   (the paper's 6-D space)
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from linkage.cli.common import (
+    add_run_options,
+    add_system_options,
+    emit,
+    make_system_from_args,
+    progress_bar,
+)
+from linkage.cli.lyapunov_cmd import positive_int, system_dt
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``linkage angles`` to parser ``p``."""
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    add_system_options(p)
+    add_run_options(p, dt=None, T=1000.0, transient=100.0)
+    g = p.add_argument_group("angles")
+    g.add_argument("--every", type=positive_int, default=10,
+                   help="steps between angles (one tangent-map interval) (default: 10)")
+    g.add_argument("--forward-transient", type=float, default=None,
+                   help="alignment time of the forward vector (default: min(0.1 T, 100))")
+    g.add_argument("--backward-transient", type=float, default=None,
+                   help="alignment time of the adjoint vector at the end (default: min(0.1 T, 100))")
+    g.add_argument("--checkpoint", type=positive_int, default=None,
+                   help="intervals per recomputed segment (default: memory-optimal ~ sqrt of the count)")
+    g.add_argument("--full-space", action="store_true",
+                   help="angles in the whole state space instead of the physical tangent space")
+    g.add_argument("--bins", type=positive_int, default=100, help="histogram bins on [0, pi/2] (default: 100)")
+    g.add_argument("--plot", default=None, metavar="FILE.png", help="draw the histogram of phi")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``linkage angles``; returns the exit status."""
+    from analysis.angles import hyperbolicity_angles
+
+    system = make_system_from_args(args)
+    dt = system_dt(system, args.dt)
+    bar = progress_bar(0, "angles", args, unit="interval")
+
+    def progress(done: int, total: int) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    try:
+        res = hyperbolicity_angles(system, dt=dt, T=args.T, every=args.every, transient=args.transient,
+                                   forward_transient=args.forward_transient,
+                                   backward_transient=args.backward_transient,
+                                   physical=not args.full_space, checkpoint=args.checkpoint,
+                                   seed=args.seed, progress=progress)
+    finally:
+        bar.close()
+    out = res.summary()
+    dens, edges = res.histogram(args.bins)
+    out["histogram"] = {"density": dens, "edges": edges}
+    if args.plot:
+        plot_histogram(res, args.plot, args.bins)
+        out["plot"] = str(args.plot)
+    emit(out, args)
+    return 0
+
+
+def plot_histogram(res: Any, path: str, bins: int = 100) -> None:
+    """Histogram (probability density) of phi on [0, pi/2] with the minimum and 1 % quantile marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    dens, edges = res.histogram(bins)
+    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    ax.stairs(dens, edges, fill=True, alpha=0.6)
+    ax.axvline(res.stats["phi_min"], color="k", lw=1, ls=":", label=f"min {res.stats['phi_min']:.3g}")
+    ax.axvline(res.stats["phi_q01"], color="r", lw=1, ls="--", label=f"1% {res.stats['phi_q01']:.3g}")
+    ax.set_xlim(0, math.pi / 2)
+    ax.set_xlabel(r"$\phi$ (rad)")
+    ax.set_ylabel("probability density")
+    space = "physical tangent space" if res.physical else "full space"
+    ax.set_title(f"{res.system} {res.params}  ({space}, n = {res.stats['n']})", fontsize=8)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,0 +1,325 @@
+"""The shared class of the reduced systems: analysis.System on top of the compiled kernels."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any
+
+import numpy as np
+
+from analysis.system import check_step
+from linkage.reduced import kernels as K
+from linkage.reduced.layout import (
+    CONSTRAINED,
+    DIMS,
+    MODE_FREE,
+    MODE_PROJECT,
+    MODE_RAISE,
+    MODE_TRACK,
+    NPAR,
+    P_H3,
+)
+
+
+class ConstraintDriftError(ValueError):
+    """The constraint residual exceeded ``drift_tol`` while integrating with the projection off."""
+
+
+class ConstraintDriftWarning(RuntimeWarning):
+    """The constraint residual exceeded ``drift_tol`` (``on_drift="warn"``, projection off)."""
+
+
+def _dop853_tables():
+    from scipy.integrate._ivp import dop853_coefficients as d
+
+    n = d.N_STAGES
+    return (np.ascontiguousarray(d.A[:n, :n]), np.ascontiguousarray(d.B), np.ascontiguousarray(d.C[:n]),
+            np.ascontiguousarray(d.E3), np.ascontiguousarray(d.E5))
+
+
+class ReducedSystem:
+    """A reduced model of the paper as an :class:`analysis.System`.
+
+    Parameters
+    ----------
+    name : registry name (``"hinge"``, ``"exact"``, ...). kind : system code (linkage.reduced.layout).
+    pvec : (NPAR,) float parameter vector of the kernels. params : the JSON parameters (``params``).
+    project : constrained systems only: project onto the constraint after each step (default True).
+        With ``project=False`` the residual max(|C|, |C_dot|) is checked after every step against
+        ``drift_tol`` and ``on_drift`` says what happens when it is exceeded: ``"raise"``
+        (:class:`ConstraintDriftError`) or ``"warn"`` (:class:`ConstraintDriftWarning`, and the
+        largest residual seen is kept in ``max_residual``). Never silently accepted.
+    input_tol : constrained, projected systems: states handed to ``advance`` may be off the
+        constraint by at most this residual (they are projected first); farther ones are refused.
+    default_dt : the step (time units) the command line uses when ``--dt`` is not given.
+
+    State: ``(theta1, theta2, theta3, theta_dot1, theta_dot2, theta_dot3)`` (radians, radians per
+    time unit) or, for the circuits, ``(theta1..3, u1..3, w)`` with dimensionless time tau.
+    """
+
+    state_names: tuple[str, ...] = ("theta1", "theta2", "theta3", "theta_dot1", "theta_dot2", "theta_dot3")
+
+    def __init__(self, name: str, kind: int, pvec: np.ndarray, params: dict[str, Any], *,
+                 default_dt: float, project: bool = True, drift_tol: float = 1e-10,
+                 on_drift: str = "raise", input_tol: float = 1e-6) -> None:
+        self.name = name
+        self.kind = int(kind)
+        self.dim = DIMS[kind]
+        self.constrained = CONSTRAINED[kind]
+        self.phys_dim = 4 if self.constrained else self.dim
+        self.autonomous = name != "circuit"
+        self.params = dict(params)
+        self.default_dt = float(default_dt)
+        p = np.zeros(NPAR)
+        p[: len(pvec)] = pvec
+        if p[P_H3] == 0.0:
+            p[P_H3] = 6e-6
+        self._p = np.ascontiguousarray(p, dtype=np.float64)
+        if not isinstance(project, (bool, np.bool_)):
+            raise TypeError(f"project must be True or False, got {project!r}")
+        if not (isinstance(drift_tol, (int, float)) and math.isfinite(drift_tol) and drift_tol > 0):
+            raise ValueError(f"drift_tol must be a positive finite number, got {drift_tol!r}")
+        if on_drift not in ("raise", "warn"):
+            raise ValueError(f"on_drift must be 'raise' or 'warn', got {on_drift!r}")
+        if not (isinstance(input_tol, (int, float)) and math.isfinite(input_tol) and input_tol > 0):
+            raise ValueError(f"input_tol must be a positive finite number, got {input_tol!r}")
+        self.project_on = bool(project) if self.constrained else False
+        if not self.constrained and not project:
+            raise TypeError(f"project=False applies only to the constrained systems (hinge, geodesic, "
+                            f"exact), not to {name!r}")
+        self.drift_tol = float(drift_tol)
+        self.on_drift = on_drift
+        self.input_tol = float(input_tol)
+        if not self.constrained:
+            self._mode = MODE_FREE
+        elif self.project_on:
+            self._mode = MODE_PROJECT
+        else:
+            self._mode = MODE_RAISE if on_drift == "raise" else MODE_TRACK
+        #: Largest constraint residual seen by an unprojected integration (0 while projecting).
+        self.max_residual = 0.0
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.params.items())
+        return f"<{type(self).__name__} {self.name}({args})>"
+
+    # ------------------------------------------------------------------ input checks
+
+    def _state(self, x, name: str = "x") -> np.ndarray:
+        try:
+            a = np.array(x, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise TypeError(f"{name} must be a real array of shape ({self.dim},), got {x!r}") from None
+        if a.shape != (self.dim,):
+            raise ValueError(f"{name} must have shape ({self.dim},) ({', '.join(self.state_names)}), "
+                             f"got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name} must be finite, got {a!r}")
+        return a
+
+    def _entry_state(self, x) -> np.ndarray:
+        """Checked copy of x; projected (if within input_tol) for the projected constrained systems."""
+        a = self._state(x)
+        if not self.constrained:
+            return a
+        res = self.residual(a)
+        if self.project_on:
+            if res > self.input_tol:
+                raise ValueError(
+                    f"x is off the constraint of {self.name!r} by residual {res:.3g} > input_tol="
+                    f"{self.input_tol:g}; start from system.initial_state(seed) or system.project(x)")
+            if res > K.TOL_POS:
+                a = self.project(a)
+        elif res > self.drift_tol:
+            self._drift(res, 0, 0.0, 0.0)
+        return a
+
+    def _drift(self, res: float, steps: int, t: float, dt: float) -> None:
+        self.max_residual = max(self.max_residual, res)
+        msg = (f"{self.name}: constraint residual max(|C|, |C_dot|) = {res:.3g} exceeded drift_tol="
+               f"{self.drift_tol:g} after {steps} steps (t = {t + steps * dt:.6g}) with the projection "
+               f"off; use project=True (default) or a smaller dt")
+        if self.on_drift == "raise":
+            raise ConstraintDriftError(msg)
+        warnings.warn(msg, ConstraintDriftWarning, stacklevel=3)
+
+    def _check_status(self, status: int, maxres: float, done: int, t: float, dt: float, out) -> None:
+        if status == K.NONFINITE or not np.all(np.isfinite(out)):
+            raise ValueError(f"{self.name}: the state became non-finite within {done} steps from "
+                             f"t = {t:.6g} (dt = {dt:g}); reduce dt or check the parameters {self.params}")
+        if status == K.DRIFT and self._mode == MODE_PROJECT:
+            raise ValueError(f"{self.name}: projection onto the constraint failed to converge after "
+                             f"{done} steps (t = {t + done * dt:.6g}); reduce dt")
+        if self._mode in (MODE_RAISE, MODE_TRACK):
+            self.max_residual = max(self.max_residual, maxres)
+            if status == K.DRIFT or maxres > self.drift_tol:
+                self._drift(maxres, done, t, dt)
+
+    # ------------------------------------------------------------------ System interface
+
+    def initial_state(self, seed: int | None = None) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def advance(self, x, t: float, dt: float, nsteps: int) -> np.ndarray:
+        """State after ``nsteps`` RK4 steps of ``dt`` from ``x`` at time ``t`` (x is not modified)."""
+        check_step(dt, nsteps)
+        a = self._entry_state(x)
+        out, st, maxres, done = K.rk4_advance(self.kind, a, float(t), float(dt), int(nsteps), self._p,
+                                              self._mode, self.drift_tol)
+        self._check_status(st, maxres, done, float(t), float(dt), out)
+        return out
+
+    def trajectory(self, x, t: float, dt: float, nsamples: int, every: int) -> np.ndarray:
+        """(nsamples, n) states after every ``every`` RK4 steps, in one compiled call."""
+        check_step(dt, every)
+        if not (isinstance(nsamples, (int, np.integer)) and nsamples >= 1):
+            raise ValueError(f"nsamples must be a positive integer, got {nsamples!r}")
+        a = self._entry_state(x)
+        X, st, maxres, rows = K.rk4_trajectory(self.kind, a, float(t), float(dt), int(nsamples),
+                                               int(every), self._p, self._mode, self.drift_tol)
+        self._check_status(st, maxres, rows * every, float(t), float(dt), X[:rows])
+        return X
+
+    def advance_tangent(self, x, t: float, dt: float, nsteps: int, V) -> tuple[np.ndarray, np.ndarray]:
+        """State and tangent vectors V (n, k) after ``nsteps`` steps.
+
+        The tangent update is the exact Jacobian of the RK4 step (RK4 applied to the variational
+        equations with the analytic Jacobian of the field); for projected constrained systems it is
+        followed by the linearised projection, so the columns end in the physical tangent space.
+        """
+        check_step(dt, nsteps)
+        a = self._entry_state(x)
+        try:
+            Vm = np.array(V, dtype=np.float64, order="C")
+        except (TypeError, ValueError):
+            raise TypeError(f"V must be a real array of shape ({self.dim}, k), got {V!r}") from None
+        if Vm.ndim != 2 or Vm.shape[0] != self.dim or Vm.shape[1] < 1:
+            raise ValueError(f"V must have shape ({self.dim}, k) with k >= 1, got shape {Vm.shape}")
+        if not np.all(np.isfinite(Vm)):
+            raise ValueError("V must be finite")
+        out, Vo, st, maxres, done = K.rk4_advance_tangent(self.kind, a, float(t), float(dt), int(nsteps),
+                                                          Vm, self._p, self._mode, self.drift_tol)
+        self._check_status(st, maxres, done, float(t), float(dt), out)
+        if not np.all(np.isfinite(Vo)):
+            raise ValueError(f"{self.name}: tangent vectors became non-finite within {done} steps")
+        return out, Vo
+
+    def tangent_basis(self, x) -> np.ndarray:
+        """(n, p) orthonormal basis of the physical tangent space at x.
+
+        Constrained systems: the perturbations (d theta, d w) with grad C . d theta = 0 and
+        (Hess C w) . d theta + grad C . d w = 0 (they keep C and C_dot zero), p = 4. Else identity.
+        """
+        a = self._state(x)
+        if not self.constrained:
+            return np.eye(self.dim)
+        _C, _Cd, g, H, _lam = K.constraint_values(self.kind, a[None, :], self._p)
+        g, H = g[0], H[0]
+        A = np.zeros((6, 2))
+        A[:3, 0] = g
+        A[:3, 1] = H @ a[3:6]
+        A[3:, 1] = g
+        Q, _ = np.linalg.qr(A, mode="complete")
+        return np.ascontiguousarray(Q[:, 2:])
+
+    def observe(self, X, t=None) -> dict[str, np.ndarray]:
+        """Observables of states X (m, n) (or one state (n,)) at times t (m,).
+
+        Keys: ``W`` kinetic energy sum(theta_dot^2)/2 (circuits: sum(u^2)/2), ``G`` = sum cos(theta),
+        ``cos_theta1``, ``theta_dot1``; constrained systems ``residual`` = max(|C|, |C_dot|) and
+        ``Lambda`` (the multiplier); circuits ``u1`` and ``w``.
+        """
+        Xa = np.asarray(X, dtype=np.float64)
+        if Xa.ndim == 1:
+            Xa = Xa[None, :]
+        if Xa.ndim != 2 or Xa.shape[1] != self.dim:
+            raise ValueError(f"X must have shape (m, {self.dim}), got shape {np.shape(X)}")
+        if not np.all(np.isfinite(Xa)):
+            raise ValueError("X must be finite")
+        v = Xa[:, 3:6]
+        out = {
+            "W": 0.5 * np.einsum("ij,ij->i", v, v),
+            "G": np.cos(Xa[:, :3]).sum(axis=1),
+            "cos_theta1": np.cos(Xa[:, 0]),
+            "theta_dot1": Xa[:, 3].copy(),
+        }
+        if self.constrained:
+            C, Cd, _g, _H, lam = K.constraint_values(self.kind, np.ascontiguousarray(Xa), self._p)
+            out["residual"] = np.maximum(np.abs(C), np.abs(Cd))
+            out["Lambda"] = lam
+        return out
+
+    # ------------------------------------------------------------------ extras
+
+    def residual(self, x) -> float:
+        """max(|C|, |C_dot|) at state x (0 for unconstrained systems); C = G or F."""
+        a = self._state(x)
+        if not self.constrained:
+            return 0.0
+        C, Cd, _g, _H, _lam = K.constraint_values(self.kind, a[None, :], self._p)
+        return float(max(abs(C[0]), abs(Cd[0])))
+
+    def project(self, x) -> np.ndarray:
+        """x projected onto the constraint (angles by Newton along grad C, then the velocity)."""
+        a = self._state(x)
+        if not self.constrained:
+            return a
+        out, it = K.project_state(self.kind, a, self._p)
+        if it > K.MAXIT or not np.all(np.isfinite(out)):
+            raise ValueError(f"{self.name}: cannot project x = {a} onto the constraint (Newton did not "
+                             f"converge); start closer to the surface, e.g. from initial_state(seed)")
+        return out
+
+    def multiplier(self, x) -> float:
+        """The Lagrange multiplier Lambda at state x (constrained systems)."""
+        if not self.constrained:
+            raise TypeError(f"{self.name} has no constraint and no multiplier")
+        a = self._state(x)
+        return float(K.constraint_values(self.kind, a[None, :], self._p)[4][0])
+
+    def vector_field(self, x, t: float = 0.0) -> np.ndarray:
+        """dx/dt at (x, t), shape (n,)."""
+        a = self._state(x)
+        return K.field_values(self.kind, np.array([float(t)]), a[None, :], self._p)[0]
+
+    def jacobian(self, x, t: float = 0.0) -> np.ndarray:
+        """The analytic Jacobian of the vector field at (x, t), shape (n, n)."""
+        a = self._state(x)
+        return K.field_and_jacobian(self.kind, float(t), a, self._p)[1]
+
+    def divergence(self, x, t: float = 0.0) -> float:
+        """Trace of the Jacobian of the vector field at (x, t) (1 / time unit).
+
+        For the constrained systems the field is the 6-D one; its (G, G_dot) block is nilpotent
+        (G_ddot = 0 identically), so this is also the divergence of the flow on the physical manifold.
+        """
+        return float(np.trace(self.jacobian(x, t)))
+
+    def solve(self, x, t_eval, *, t0: float = 0.0, rtol: float = 1e-10, atol: float = 1e-12,
+              h0: float | None = None, max_steps: int = 100_000_000) -> tuple[np.ndarray, dict]:
+        """Adaptive integration (DOP853 with error control, projection after each accepted step).
+
+        For long runs at a prescribed accuracy. Returns (X (m, n) at the increasing times
+        ``t_eval`` >= t0, stats dict with ``accepted``, ``rejected``, ``nfev``).
+        """
+        a = self._entry_state(x)
+        te = np.ascontiguousarray(np.atleast_1d(np.asarray(t_eval, dtype=np.float64)))
+        if te.ndim != 1 or te.size == 0 or not np.all(np.isfinite(te)) or np.any(np.diff(te) < 0) \
+                or te[0] < t0:
+            raise ValueError(f"t_eval must be a non-empty increasing finite array of times >= t0={t0}")
+        for nm, v in (("rtol", rtol), ("atol", atol)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{nm} must be a positive finite number, got {v!r}")
+        if h0 is None:
+            h0 = self.default_dt * (rtol / 1e-10) ** (1 / 8) * 4.0
+        X, st, maxres, acc, rej, rows = K.dop853_solve(
+            self.kind, a, float(t0), te, self._p, self._mode, self.drift_tol, float(rtol), float(atol),
+            float(h0), int(max_steps), *_DOP853)
+        if st == K.MAXSTEPS:
+            raise ValueError(f"{self.name}: max_steps={max_steps} reached at sample {rows}/{te.size}")
+        self._check_status(st, maxres, acc, float(t0), 0.0, X[:rows])
+        return X, {"accepted": int(acc), "rejected": int(rej), "nfev": int(13 * (acc + rej) + 1)}
+
+
+_DOP853 = _dop853_tables()

@@ -1,0 +1,135 @@
+"""Choose the off-screen OpenGL backend (EGL from Mesa, else OSMesa) and create GL contexts."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from typing import Any
+
+#: Backends tried, in order, when ``MUJOCO_GL`` is not set.
+AUTO_ORDER = ("egl", "osmesa")
+#: The backends this package can drive (``glfw`` needs a display).
+SUPPORTED = ("egl", "osmesa", "glfw")
+#: The Debian/Ubuntu packages that provide each backend.
+PACKAGES = {
+    "egl": "apt-get install libegl1 libgl1-mesa-dri",
+    "osmesa": "apt-get install libosmesa6",
+    "glfw": "apt-get install libglfw3 (and run under a display)",
+}
+_PYOPENGL_PLATFORM = {"egl": "egl", "osmesa": "osmesa", "glfw": None}
+
+# The probe: create a 16x16 context, make it current and read back the renderer string.
+_PROBE = """
+import sys
+name = sys.argv[1]
+if name == "egl":
+    from mujoco.egl import GLContext
+elif name == "osmesa":
+    from mujoco.osmesa import GLContext
+else:
+    from mujoco.glfw import GLContext
+ctx = GLContext(16, 16)
+ctx.make_current()
+from OpenGL import GL
+print(GL.glGetString(GL.GL_RENDERER).decode(), "|", GL.glGetString(GL.GL_VERSION).decode())
+ctx.free()
+"""
+
+_chosen: dict[str, str] = {}
+
+
+class BackendError(RuntimeError):
+    """No off-screen OpenGL backend works on this machine."""
+
+
+def probe(name: str, timeout: float = 60.0) -> tuple[bool, str]:
+    """Try backend ``name`` in a subprocess; return ``(works, renderer-or-error text)``.
+
+    A subprocess keeps a failing driver (or a crash) out of this process and leaves
+    PyOpenGL's platform, which can be set only once per process, untouched.
+    """
+    if name not in SUPPORTED:
+        raise ValueError(f"backend must be one of {', '.join(SUPPORTED)}, got {name!r}")
+    env = dict(os.environ, MUJOCO_GL=name)
+    env.pop("PYOPENGL_PLATFORM", None)
+    if _PYOPENGL_PLATFORM[name]:
+        env["PYOPENGL_PLATFORM"] = _PYOPENGL_PLATFORM[name]
+    try:
+        res = subprocess.run([sys.executable, "-c", _PROBE, name], env=env, capture_output=True,
+                             text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return False, f"{name}: probe timed out after {timeout:.0f} s"
+    if res.returncode == 0:
+        return True, res.stdout.strip()
+    lines = [ln for ln in (res.stderr or "").strip().splitlines() if ln.strip()]
+    return False, f"{name}: {lines[-1] if lines else f'exit status {res.returncode}'}"
+
+
+def select_backend(prefer: str | None = None) -> str:
+    """Pick the off-screen backend and export it as ``MUJOCO_GL`` / ``PYOPENGL_PLATFORM``.
+
+    ``prefer`` (or an already-set ``MUJOCO_GL``) forces one backend; otherwise EGL is tried
+    first and OSMesa second. The result is cached for the process (and inherited by worker
+    processes through the environment). Raises :class:`BackendError` naming the system
+    package to install when nothing works.
+    """
+    want = (prefer or os.environ.get("MUJOCO_GL", "")).strip().lower()
+    if want in _chosen:
+        return _chosen[want]
+    if want and want not in SUPPORTED:
+        raise ValueError(f"MUJOCO_GL / backend must be one of {', '.join(SUPPORTED)} for "
+                         f"rendering, got {want!r}; unset MUJOCO_GL to choose automatically")
+    pyopengl = os.environ.get("PYOPENGL_PLATFORM", "").strip().lower()
+    candidates = (want,) if want else AUTO_ORDER
+    errors = []
+    for name in candidates:
+        if pyopengl and _PYOPENGL_PLATFORM[name] and pyopengl != _PYOPENGL_PLATFORM[name]:
+            errors.append(f"{name}: PYOPENGL_PLATFORM={pyopengl!r} conflicts (unset it)")
+            continue
+        if os.environ.get("LINKAGE_GL_PROBED") == name:
+            ok, text = True, "probed by the parent process"
+        else:
+            ok, text = probe(name)
+        if ok:
+            _export(name)
+            _chosen[want] = name
+            _chosen[name] = name
+            return name
+        errors.append(text)
+    hint = "; ".join(f"for {n}: {PACKAGES[n]}" for n in candidates)
+    raise BackendError(
+        "no off-screen OpenGL backend works (" + " | ".join(errors) + "). Install the system "
+        f"libraries as root ({hint}), or `bash scripts/setup.sh` as root, then retry.")
+
+
+def _export(name: str) -> None:
+    os.environ["MUJOCO_GL"] = name
+    os.environ["LINKAGE_GL_PROBED"] = name
+    if _PYOPENGL_PLATFORM[name]:
+        os.environ["PYOPENGL_PLATFORM"] = _PYOPENGL_PLATFORM[name]
+
+
+def gl_context_class(name: str | None = None) -> Any:
+    """The ``GLContext`` class of backend ``name`` (default: :func:`select_backend`).
+
+    Imported from ``mujoco.egl`` / ``mujoco.osmesa`` directly, so it works even when
+    ``mujoco`` itself was imported before ``MUJOCO_GL`` was set.
+    """
+    name = name or select_backend()
+    if name == "egl":
+        from mujoco.egl import GLContext
+    elif name == "osmesa":
+        from mujoco.osmesa import GLContext
+    elif name == "glfw":
+        from mujoco.glfw import GLContext
+    else:
+        raise ValueError(f"backend must be one of {', '.join(SUPPORTED)}, got {name!r}")
+    return GLContext
+
+
+def renderer_string() -> str:
+    """``GL_RENDERER | GL_VERSION`` of the current context (call with a context current)."""
+    from OpenGL import GL
+
+    return f"{GL.glGetString(GL.GL_RENDERER).decode()} | {GL.glGetString(GL.GL_VERSION).decode()}"

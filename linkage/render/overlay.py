@@ -1,0 +1,285 @@
+"""2-D overlays of the video: the text panel (t, W, angular velocities) and the growing (θ1, θ2, θ3) panel."""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+#: Colours of disks 1, 2, 3 (RGB 0..1), shared by the 3-D scene and the panels.
+DISK_COLOURS = ((0.86, 0.30, 0.25), (0.25, 0.62, 0.33), (0.26, 0.45, 0.85))
+PANEL_BG = (18, 20, 26)
+TEXT_FG = (235, 235, 235)
+TEXT_DIM = (160, 165, 175)
+
+
+@functools.lru_cache(maxsize=16)
+def font(size: int):
+    """DejaVu Sans (shipped with matplotlib) at ``size`` pixels, PIL's default font as fallback."""
+    from PIL import ImageFont
+
+    try:
+        from matplotlib import font_manager
+
+        return ImageFont.truetype(font_manager.findfont("DejaVu Sans"), size)
+    except Exception:  # pragma: no cover - matplotlib is a dependency
+        return ImageFont.load_default()
+
+
+def _rgb255(c: Sequence[float]) -> tuple[int, int, int]:
+    return tuple(int(round(255 * v)) for v in c[:3])  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where things go in a ``width`` x ``height`` video frame (pixels).
+
+    With ``panel`` the frame is the 3-D view (``view_w`` x ``height``, left) and a side panel
+    (``panel_w`` x ``height``, right) holding the text and the Schwarz-surface plot (``schwarz``,
+    its square side in pixels, 0 if it does not fit). Without it the view fills the frame and the
+    text is drawn over its top-left corner.
+    """
+
+    width: int
+    height: int
+    panel: bool
+
+    @property
+    def panel_w(self) -> int:
+        if not self.panel:
+            return 0
+        w = int(round(0.4 * self.width))
+        w = max(min(w, self.height, self.width // 2), 2)
+        return w - (w % 2)
+
+    @property
+    def view_w(self) -> int:
+        return self.width - self.panel_w
+
+    @property
+    def line_h(self) -> int:
+        return max(10, int(round(self.height / 26)))
+
+    @property
+    def text_h(self) -> int:
+        return int(round(self.line_h * 1.25 * 7.6))
+
+    @property
+    def schwarz(self) -> int:
+        if not self.panel:
+            return 0
+        side = min(self.panel_w, self.height - self.text_h)
+        return side if side >= 64 else 0
+
+
+def text_lines(t: float, W: float, theta_dot: Sequence[float], header: str = "") -> list[tuple[str, tuple]]:
+    """The overlay's lines as (text, RGB colour): header, time, W and θ̇1..3 (time units of the model)."""
+    lines: list[tuple[str, tuple]] = []
+    for h in header.splitlines():
+        lines.append((h, TEXT_DIM))
+    lines.append((f"t = {t:9.2f}", TEXT_FG))
+    lines.append((f"W = {W:9.5f}", TEXT_FG))
+    for k in range(3):
+        lines.append((f"θ̇{k + 1} = {theta_dot[k]:+8.4f}", _rgb255(DISK_COLOURS[k])))
+    return lines
+
+
+def draw_text(img, lines: list[tuple[str, tuple]], x: int, y: int, line_h: int, *, box: bool) -> None:
+    """Draw ``lines`` on PIL image ``img`` from (x, y); ``box``: a translucent backdrop first."""
+    from PIL import Image, ImageDraw
+
+    f = font(line_h)
+    step = int(round(line_h * 1.25))
+    if box:
+        w = max(int(f.getlength(s)) for s, _ in lines) + line_h
+        h = step * len(lines) + line_h // 2
+        overlay = img.crop((x - line_h // 2, y - line_h // 4, x - line_h // 2 + w, y - line_h // 4 + h))
+        dark = np.asarray(overlay, dtype=np.float32) * 0.35
+        img.paste(Image.fromarray(dark.astype(np.uint8)), (x - line_h // 2, y - line_h // 4))
+    d = ImageDraw.Draw(img)
+    for i, (s, col) in enumerate(lines):
+        d.text((x, y + i * step), s, fill=col, font=f)
+
+
+def wrap_angles(theta: np.ndarray) -> np.ndarray:
+    """Angles (..., 3) wrapped into [-π, π) (one cell of the Schwarz surface)."""
+    return (np.asarray(theta, dtype=float) + math.pi) % TWO_PI - math.pi
+
+
+def schwarz_mesh(n: int = 41) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Patches (X, Y, Z), each (n, n) with NaN outside, covering Σ cos θ = 0 in [-π, π]³.
+
+    Each sheet solves for the coordinate whose partial derivative |sin θ_k| is (nearly) the
+    largest, so every patch is a well-conditioned graph; together they cover the surface.
+    """
+    a = np.linspace(-math.pi, math.pi, n)
+    U, V = np.meshgrid(a, a)
+    patches = []
+    for k in range(3):
+        s = -(np.cos(U) + np.cos(V))
+        ok = np.abs(s) <= 1.0
+        for sign in (1.0, -1.0):
+            w = sign * np.arccos(np.clip(s, -1.0, 1.0))
+            keep = ok & (np.abs(np.sin(w)) >= 0.6 * np.maximum(np.abs(np.sin(U)), np.abs(np.sin(V))))
+            Wk = np.where(keep, w, np.nan)
+            coords = [U, V]
+            coords.insert(k, Wk)
+            X, Y, Z = (np.where(keep, c, np.nan) for c in coords)
+            patches.append((X, Y, Z))
+    return patches
+
+
+class SchwarzPanel:
+    """A ``size`` x ``size`` RGB image of the trajectory in (θ1, θ2, θ3) over the Schwarz surface.
+
+    The surface and the axes are drawn once with matplotlib; the trajectory grows with
+    :meth:`add` (angles (m, 3), radians, wrapped into [-π, π)), drawn with PIL in the projection
+    of the matplotlib axes, coloured by time (``t_end`` is the time of the last frame).
+    """
+
+    def __init__(self, size: int, t_start: float = 0.0, t_end: float = 1.0, *,
+                 elev: float = 24.0, azim: float = -58.0) -> None:
+        if not (isinstance(size, (int, np.integer)) and size >= 32):
+            raise ValueError(f"panel size must be an int >= 32 pixels, got {size!r}")
+        self.size = int(size)
+        self.t0, self.t1 = float(t_start), float(max(t_end, t_start + 1e-9))
+        self._bg, self._M, self._trans = self._background(elev, azim)
+        from PIL import Image
+
+        self._img = Image.fromarray(self._bg)
+        self._last: np.ndarray | None = None
+        self._last_t = self.t0
+        self.npoints = 0
+
+    def _background(self, elev: float, azim: float):
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        from matplotlib.figure import Figure
+
+        dpi = 100
+        s = self.size
+        fig = Figure(figsize=(s / dpi, s / dpi), dpi=dpi, facecolor=np.array(PANEL_BG) / 255)
+        ax = fig.add_axes((0.0, 0.0, 1.0, 1.0), projection="3d", facecolor=np.array(PANEL_BG) / 255)
+        ax.view_init(elev=elev, azim=azim)
+        for X, Y, Z in schwarz_mesh(33 if s < 400 else 49):
+            ax.plot_surface(X, Y, Z, color=(0.55, 0.62, 0.75), alpha=0.28, linewidth=0,
+                            antialiased=False, shade=True, rstride=1, cstride=1)
+        lim = (-math.pi, math.pi)
+        ax.set_xlim(lim)
+        ax.set_ylim(lim)
+        ax.set_zlim(lim)
+        ax.set_box_aspect((1, 1, 1), zoom=0.82)
+        ticks = (-math.pi, 0.0, math.pi)
+        fs = max(6, s // 36)
+        for axis, lab in ((ax.xaxis, "θ1"), (ax.yaxis, "θ2"), (ax.zaxis, "θ3")):
+            axis.set_ticks(ticks)
+            axis.set_ticklabels(["-π", "0", "π"], fontsize=fs, color="0.75")
+            axis.set_pane_color((1, 1, 1, 0.03))
+            axis.label.set_color("0.85")
+        ax.set_xlabel("θ1", fontsize=fs + 1, labelpad=-fs * 0.6)
+        ax.set_ylabel("θ2", fontsize=fs + 1, labelpad=-fs * 0.6)
+        ax.set_zlabel("θ3", fontsize=fs + 1, labelpad=-fs * 0.6)
+        ax.tick_params(pad=-fs * 0.3)
+        ax.text2D(0.03, 0.95, "Σ cos θ = 0", transform=ax.transAxes, fontsize=fs + 1, color="0.85")
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()
+        rgba = np.asarray(canvas.buffer_rgba())
+        bg = np.ascontiguousarray(rgba[..., :3])
+        return bg, ax.get_proj(), ax.transData
+
+    def project(self, theta: np.ndarray) -> np.ndarray:
+        """Pixel coordinates (m, 2) (x right, y down) of points theta (m, 3) in the panel."""
+        from mpl_toolkits.mplot3d import proj3d
+
+        th = np.atleast_2d(np.asarray(theta, dtype=float))
+        xs, ys, _ = proj3d.proj_transform(th[:, 0], th[:, 1], th[:, 2], self._M)
+        pix = self._trans.transform(np.column_stack([xs, ys]))
+        return np.column_stack([pix[:, 0], self.size - pix[:, 1]])
+
+    def add(self, theta: np.ndarray, t: np.ndarray) -> None:
+        """Append trajectory points theta (m, 3) (radians, any branch) at times t (m,)."""
+        from PIL import ImageDraw
+        from matplotlib import colormaps
+
+        th = wrap_angles(np.atleast_2d(theta))
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if th.shape[0] != t.shape[0]:
+            raise ValueError(f"theta (m, 3) and t (m,) must match, got {th.shape} and {t.shape}")
+        if th.shape[0] == 0:
+            return
+        if self._last is not None:
+            th = np.vstack([self._last, th])
+            t = np.concatenate([[self._last_t], t])
+        px = self.project(th)
+        jump = np.any(np.abs(np.diff(th, axis=0)) > math.pi, axis=1)
+        cmap = colormaps["plasma"]
+        frac = np.clip((t - self.t0) / (self.t1 - self.t0), 0.0, 1.0)
+        d = ImageDraw.Draw(self._img)
+        width = max(1, self.size // 160)
+        for i in range(len(px) - 1):
+            if jump[i]:
+                continue
+            col = _rgb255(cmap(0.15 + 0.85 * frac[i + 1]))
+            d.line([tuple(px[i]), tuple(px[i + 1])], fill=col, width=width)
+        self._last = th[-1:].copy()
+        self._last_t = float(t[-1])
+        self.npoints += th.shape[0] - (1 if self.npoints else 0)
+
+    def image(self) -> np.ndarray:
+        """The panel now, (size, size, 3) uint8, with the current point marked."""
+        from PIL import ImageDraw
+
+        img = self._img.copy()
+        if self._last is not None:
+            x, y = self.project(self._last)[0]
+            rad = max(2, self.size // 70)
+            ImageDraw.Draw(img).ellipse((x - rad, y - rad, x + rad, y + rad), fill=(255, 255, 255))
+        return np.asarray(img)
+
+
+class Overlay:
+    """Composes the final frame: 3-D view + text (+ Schwarz panel) for one :class:`Layout`."""
+
+    def __init__(self, layout: Layout, header: str = "", t_start: float = 0.0, t_end: float = 1.0):
+        self.layout = layout
+        self.header = header
+        self.schwarz = (SchwarzPanel(layout.schwarz, t_start, t_end)
+                        if layout.panel and layout.schwarz else None)
+
+    def compose(self, view: np.ndarray, t: float, W: float, theta_dot: Sequence[float],
+                theta_new: np.ndarray | None = None, t_new: np.ndarray | None = None) -> np.ndarray:
+        """Frame (height, width, 3) uint8 from the view (height, view_w, 3) and the readouts.
+
+        ``theta_new`` (m, 3) / ``t_new`` (m,): trajectory points since the previous frame.
+        """
+        from PIL import Image
+
+        L = self.layout
+        if view.shape != (L.height, L.view_w, 3):
+            raise ValueError(f"view must be ({L.height}, {L.view_w}, 3), got {view.shape}")
+        if self.schwarz is not None and theta_new is not None and t_new is not None:
+            self.schwarz.add(theta_new, t_new)
+        lines = text_lines(t, W, theta_dot, self.header)
+        if not L.panel:
+            img = Image.fromarray(view)
+            draw_text(img, lines, L.line_h, L.line_h // 2, L.line_h, box=True)
+            return np.asarray(img)
+        frame = np.empty((L.height, L.width, 3), np.uint8)
+        frame[:, : L.view_w] = view
+        frame[:, L.view_w:] = PANEL_BG
+        if self.schwarz is not None:
+            s = L.schwarz
+            y0 = L.height - s
+            x0 = L.view_w + (L.panel_w - s) // 2
+            frame[y0:y0 + s, x0:x0 + s] = self.schwarz.image()
+        panel = Image.fromarray(frame[:, L.view_w:, :])
+        draw_text(panel, lines, L.line_h // 2, L.line_h // 2, L.line_h, box=False)
+        frame[:, L.view_w:] = np.asarray(panel)
+        return frame

@@ -1,0 +1,380 @@
+"""The video pipeline: simulate the twin, render frames (optionally in parallel processes), overlay, encode."""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import os
+import queue
+import sys
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterator
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+
+from linkage.render.overlay import Layout, Overlay
+
+#: Default skip of the transient (time units) with a torque law: the paper's small initial
+#: velocity (|theta_dot| = 0.01) grows to the attractor in about 40 (law 15) to 70 (law 18) units.
+DEFAULT_START_WITH_TORQUE = 80.0
+#: Longest model time between two samples of the trace / the trajectory panel (time units).
+MAX_SAMPLE_DT = 0.25
+#: Most samples kept in the trace of P0 (each one a line segment in the scene).
+MAX_TRACE = 1500
+
+
+@dataclass(frozen=True)
+class VideoSettings:
+    """What to render. Times in the model's time units; ``speed`` = model time per video second.
+
+    width, height : frame size in pixels (even). fps : frames per second. seconds : video length.
+    speed : slow motion (< 1) or time lapse (> 1). start : model time skipped before the first
+    frame (None: :data:`DEFAULT_START_WITH_TORQUE` with a torque law, 0 without). panel : side
+    panel (text + trajectory over the Schwarz surface) or a text overlay. camera : ``top``,
+    ``tilted`` or a camera name of the model. quality : ``fast`` or ``default`` (MuJoCo's own).
+    workers : rendering processes (None: 2 if the machine has 2+ cores and the clip >= 48 frames).
+    trace : model time covered by the trace of P0 (0: none). seed : initial state. crf : x264 quality.
+    """
+
+    width: int = 640
+    height: int = 480
+    fps: float = 30.0
+    seconds: float = 10.0
+    speed: float = 10.0
+    start: float | None = None
+    panel: bool = True
+    camera: str = "top"
+    quality: str = "fast"
+    workers: int | None = None
+    trace: float = 30.0
+    seed: int = 0
+    crf: float = 20.0
+
+    def check(self) -> VideoSettings:
+        """Validate (``ValueError`` naming the option and its valid range); returns self."""
+        from linkage.render.renderer import QUALITIES
+        from linkage.render.video import check_size
+
+        check_size(self.width, self.height)
+        _positive("fps", self.fps, hi=240.0)
+        _positive("seconds", self.seconds, hi=3600.0)
+        _positive("speed", self.speed, hi=1e4)
+        if self.start is not None and not (math.isfinite(self.start) and self.start >= 0):
+            raise ValueError(f"start must be a finite time >= 0 (model time units), got {self.start!r}")
+        if not (math.isfinite(self.trace) and self.trace >= 0):
+            raise ValueError(f"trace must be a finite time >= 0 (model time units; 0 = none), got {self.trace!r}")
+        if self.quality not in QUALITIES:
+            raise ValueError(f"quality must be one of {', '.join(QUALITIES)}, got {self.quality!r}")
+        if self.workers is not None and not (isinstance(self.workers, int) and 1 <= self.workers <= 64):
+            raise ValueError(f"workers must be an integer in 1..64, got {self.workers!r}")
+        if self.nframes < 1:
+            raise ValueError(f"seconds * fps = {self.seconds * self.fps:g} gives no frame; "
+                             f"raise --seconds or --fps")
+        return self
+
+    @property
+    def nframes(self) -> int:
+        """Number of frames: round(seconds * fps)."""
+        return int(round(self.seconds * self.fps))
+
+    def start_time(self, torque: str | None) -> float:
+        """The model time of the first frame."""
+        if self.start is not None:
+            return float(self.start)
+        return 0.0 if torque in (None, "none") else DEFAULT_START_WITH_TORQUE
+
+    def n_workers(self) -> int:
+        """Rendering processes actually used."""
+        if self.workers is not None:
+            return self.workers
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+        return 2 if cores >= 2 and self.nframes >= 48 else 1
+
+
+def _positive(name: str, v, hi: float) -> None:
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
+            or not (math.isfinite(v) and 0 < v <= hi):
+        raise ValueError(f"{name} must be a number in (0, {hi:g}], got {v!r}")
+
+
+@dataclass
+class FrameData:
+    """One frame's simulation data: time, disk state x (6,), engine qpos (nq,), readouts, new samples."""
+
+    index: int
+    t: float
+    x: np.ndarray
+    qpos: np.ndarray
+    W: float
+    theta_new: np.ndarray  # (m, 3) samples since the previous frame (radians)
+    t_new: np.ndarray  # (m,)
+    p0_new: np.ndarray  # (m, 3) world positions of P0 at those samples
+
+
+@dataclass(frozen=True)
+class Timing:
+    """How one frame's model time is stepped: ``sub`` samples of ``nsteps`` engine steps of ``dt``."""
+
+    dt: float
+    nsteps: int
+    sub: int
+
+    @property
+    def frame_dt(self) -> float:
+        return self.dt * self.nsteps * self.sub
+
+
+def frame_timing(settings: VideoSettings, timestep: float) -> Timing:
+    """Samples per frame and engine steps per sample for ``settings`` on an engine of ``timestep``.
+
+    The model time per frame is ``speed / fps`` rounded to a whole number of engine steps.
+    """
+    frame_dt = settings.speed / settings.fps
+    sub = max(1, min(16, math.ceil(frame_dt / MAX_SAMPLE_DT - 1e-9)))
+    nsteps = max(1, int(round(frame_dt / sub / timestep)))
+    return Timing(dt=float(timestep), nsteps=nsteps, sub=sub)
+
+
+def twin_params(system) -> tuple[float, float]:
+    """(r, R) of a twin system (``system.p`` or ``system.params``)."""
+    p = getattr(system, "p", None)
+    if p is not None and hasattr(p, "r"):
+        return float(p.r), float(p.R)
+    return float(system.params["r"]), float(system.params.get("R", 1.0))
+
+
+def engine_qpos(system, x: np.ndarray, r: float, R: float) -> np.ndarray:
+    """The engine qpos (6,) behind disk state x: the twin's own (``full_state``) or the exact lift."""
+    fs = getattr(system, "full_state", None)
+    if fs is not None:
+        return np.asarray(fs(x)[0], dtype=float)
+    from linkage.twin import state as st
+
+    return st.lift_arrays(x[:3], x[3:], r, R)[0]
+
+
+def p0_position(qpos: np.ndarray, r: float, R: float) -> np.ndarray:
+    """World position (3,) of the free hinge P0 (the end of rod 1) for engine qpos (6,), z = 0."""
+    from linkage.twin import state as st
+
+    e = st.rod_ends(qpos, r, R)[0]
+    return np.array([e[0], e[1], 0.0])
+
+
+def simulate(system, settings: VideoSettings, *, progress: Callable[[float], None] | None = None
+             ) -> Iterator[FrameData]:
+    """Yield the :class:`FrameData` of every frame (lazily: the twin is stepped as frames are asked for).
+
+    ``progress(dt)`` is called with model time skipped during the transient.
+    """
+    r, R = twin_params(system)
+    timestep = float(getattr(system, "timestep", None) or getattr(system, "default_dt"))
+    tim = frame_timing(settings, timestep)
+    torque = system.params.get("torque")
+    t = 0.0
+    x = np.asarray(system.initial_state(settings.seed), dtype=float)
+    t_start = settings.start_time(torque)
+    chunk = max(1, int(round(5.0 / timestep)))
+    left = int(round(t_start / timestep))
+    while left > 0:
+        n = min(chunk, left)
+        x = system.advance(x, t, timestep, n)
+        t += n * timestep
+        left -= n
+        if progress is not None:
+            progress(n * timestep)
+    qpos = engine_qpos(system, x, r, R)
+    empty3 = np.empty((0, 3))
+    for i in range(settings.nframes):
+        if i == 0:
+            th_new, t_new, p0_new = x[None, :3].copy(), np.array([t]), p0_position(qpos, r, R)[None]
+        else:
+            th_new = np.empty((tim.sub, 3))
+            t_new = np.empty(tim.sub)
+            p0_new = np.empty((tim.sub, 3))
+            for j in range(tim.sub):
+                x = system.advance(x, t, timestep, tim.nsteps)
+                t += tim.nsteps * timestep
+                qpos = engine_qpos(system, x, r, R)
+                th_new[j], t_new[j], p0_new[j] = x[:3], t, p0_position(qpos, r, R)
+        W = float(system.observe(x[None, :], np.array([t]))["W"][0])
+        yield FrameData(index=i, t=t, x=x.copy(), qpos=qpos.copy(), W=W,
+                        theta_new=th_new if th_new.size else empty3, t_new=t_new, p0_new=p0_new)
+
+
+# --------------------------------------------------------------------------- rendering workers
+
+_WORKER: dict = {}
+
+
+def _make_renderer(scene, width: int, height: int, quality: str, camera: str):
+    from linkage.render.renderer import FrameRenderer
+
+    cam = scene.camera(camera, width / height)
+    return FrameRenderer(scene.model, width, height, quality=quality, camera=cam)
+
+
+def _worker_init(scene, width: int, height: int, quality: str, camera: str) -> None:
+    import mujoco
+
+    _WORKER["scene"] = scene
+    _WORKER["renderer"] = _make_renderer(scene, width, height, quality, camera)
+    _WORKER["data"] = mujoco.MjData(_WORKER["renderer"].model)
+
+
+def _render_one(renderer, data, scene, qpos: np.ndarray, trace: np.ndarray | None) -> np.ndarray:
+    import mujoco
+
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(renderer.model, data)
+    mujoco.mj_camlight(renderer.model, data)
+    return renderer.render(data, lambda s: scene.decorate(s, trace))
+
+
+def _worker_render(task) -> np.ndarray:
+    qpos, trace = task
+    return _render_one(_WORKER["renderer"], _WORKER["data"], _WORKER["scene"], qpos, trace)
+
+
+def _worker_env() -> None:
+    # one rasteriser thread per process: the processes share the cores, not llvmpipe's threads
+    os.environ.setdefault("LP_NUM_THREADS", "1")
+
+
+class _Frames:
+    """Ordered stream of rendered views, serial (this process) or from a pool of spawned processes."""
+
+    def __init__(self, scene, settings: VideoSettings, view_w: int, nworkers: int):
+        self.scene, self.settings, self.view_w, self.nworkers = scene, settings, view_w, nworkers
+        self.gl_info = ""
+        self._pool = None
+        self._local = None
+
+    def __enter__(self) -> _Frames:
+        import mujoco
+
+        s = self.settings
+        if self.nworkers == 1:
+            self._local = _make_renderer(self.scene, self.view_w, s.height, s.quality, s.camera)
+            self._data = mujoco.MjData(self._local.model)
+            self.gl_info = self._local.gl_info()
+        else:
+            ctx = mp.get_context("spawn")
+            old = os.environ.get("LP_NUM_THREADS")
+            _worker_env()
+            try:
+                self._pool = ctx.Pool(self.nworkers, initializer=_worker_init,
+                                      initargs=(self.scene, self.view_w, s.height, s.quality, s.camera))
+            finally:
+                if old is None:
+                    os.environ.pop("LP_NUM_THREADS", None)
+                else:
+                    os.environ["LP_NUM_THREADS"] = old
+        return self
+
+    def map(self, tasks: Iterator[tuple[np.ndarray, np.ndarray | None]]) -> Iterator[np.ndarray]:
+        if self._local is not None:
+            for qpos, trace in tasks:
+                yield _render_one(self._local, self._data, self.scene, qpos, trace)
+        else:
+            yield from self._pool.imap(_worker_render, tasks, chunksize=2)
+
+    def __exit__(self, *exc) -> None:
+        if self._local is not None:
+            self._local.close()
+        if self._pool is not None:
+            if exc[0] is None:
+                self._pool.close()
+            else:
+                self._pool.terminate()
+            self._pool.join()
+
+
+def header_text(system) -> str:
+    """Two header lines of the text panel: the system and its parameters."""
+    p = system.params
+    law = {"energy": "law (15)", "self": "law (18)", "none": "no torque"}.get(p.get("torque"), "")
+    l1 = f"MuJoCo twin · {law}".rstrip(" ·")
+    parts = []
+    for k, sym in (("mu", "μ"), ("nu", "ν"), ("r", "r"), ("W", "W₀")):
+        if k in p and p[k] is not None:
+            parts.append(f"{sym}={p[k]:g}")
+    return l1 + "\n" + " ".join(parts)
+
+
+def render_video(system, out, settings: VideoSettings, *, progress: bool | None = True,
+                 file=None) -> dict:
+    """Render a video of twin ``system`` to ``out`` (.mp4); returns a summary dict.
+
+    The summary has the path, frames, size, fps, the model times of the first and last frame,
+    the effective speed, backend, GL renderer, workers, wall time and frames per second.
+    ``progress``: tqdm bars on stderr (``file``).
+    """
+    from tqdm.auto import tqdm
+
+    from linkage.render.backend import select_backend
+    from linkage.render.scene import TwinScene
+    from linkage.render.video import VideoWriter, check_output_path
+
+    settings.check()
+    out = check_output_path(out)
+    backend = select_backend()
+    r, R = twin_params(system)
+    scene = TwinScene.from_model(system.model, r, R)
+    layout = Layout(settings.width, settings.height, settings.panel)
+    timestep = float(getattr(system, "timestep", None) or getattr(system, "default_dt"))
+    tim = frame_timing(settings, timestep)
+    t0 = settings.start_time(system.params.get("torque"))
+    t_end = t0 + (settings.nframes - 1) * tim.frame_dt
+    overlay = Overlay(layout, header_text(system), t_start=t0, t_end=t_end)
+    nworkers = min(settings.n_workers(), settings.nframes)
+    stream = file if file is not None else sys.stderr
+    disable = not progress
+    trace_n = min(MAX_TRACE, int(round(settings.trace / (tim.frame_dt / tim.sub)))) if settings.trace > 0 else 0
+
+    bar_skip = tqdm(total=round(t0, 6), desc="transient", unit="t", file=stream, disable=disable or t0 == 0,
+                    leave=False, dynamic_ncols=True)
+    pending: queue.Queue = queue.Queue()
+    trail: deque = deque(maxlen=max(trace_n + 1, 1))
+    lock = threading.Lock()
+
+    def tasks():
+        for fd in simulate(system, settings, progress=lambda dt: bar_skip.update(round(dt, 6))):
+            if fd.index == 0:
+                bar_skip.close()
+            with lock:
+                trail.extend(fd.p0_new)
+                trace = np.array(trail) if trace_n > 0 else None
+            pending.put(fd)
+            yield fd.qpos, trace
+
+    start = time.perf_counter()
+    frames = 0
+    with _Frames(scene, settings, layout.view_w, nworkers) as fr, \
+            VideoWriter(out, settings.width, settings.height, settings.fps, crf=settings.crf) as vw, \
+            tqdm(total=settings.nframes, desc=f"render {out.name}", unit="frame", file=stream,
+                 disable=disable, leave=False, dynamic_ncols=True) as bar:
+        for view in fr.map(tasks()):
+            fd = pending.get()
+            frame = overlay.compose(view, fd.t, fd.W, fd.x[3:], fd.theta_new, fd.t_new)
+            vw.add(frame)
+            frames += 1
+            bar.update(1)
+        gl_info = fr.gl_info
+    wall = time.perf_counter() - start
+    bar_skip.close()
+    return {
+        "path": str(out), "frames": frames, "width": settings.width, "height": settings.height,
+        "fps": settings.fps, "t_first": t0, "t_last": t_end, "speed": tim.frame_dt * settings.fps,
+        "samples_per_frame": tim.sub, "backend": backend, "gl_renderer": gl_info,
+        "workers": nworkers, "wall_s": wall, "frames_per_s": frames / wall if wall > 0 else float("nan"),
+        "model_missing": list(scene.missing), "settings": asdict(settings),
+    }
+
+
+def with_overrides(settings: VideoSettings, **kw) -> VideoSettings:
+    """A copy of ``settings`` with the keyword fields given (None values ignored)."""
+    return replace(settings, **{k: v for k, v in kw.items() if v is not None})

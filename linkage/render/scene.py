@@ -1,0 +1,179 @@
+"""The video's 3-D scene of the twin: a render copy of its MjModel (colours, sizes) plus per-frame decorations."""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from linkage.render.overlay import DISK_COLOURS
+from linkage.render.renderer import CameraSpec
+
+#: Named cameras of the CLI (besides the model's own cameras).
+CAMERAS = ("top", "tilted")
+#: Visual sizes (model length units) used at render time (the model's are sized for physics).
+ROD_RADIUS = 0.02
+MARK_HALF_WIDTH = 0.018
+PIN_RADIUS = 0.03
+P0_RADIUS = 0.045
+TABLE_Z = -0.04
+TRACE_WIDTH_PX = 2.5
+
+
+def _names(model, objtype) -> dict[str, int]:
+    import mujoco
+
+    count = {mujoco.mjtObj.mjOBJ_GEOM: model.ngeom, mujoco.mjtObj.mjOBJ_SITE: model.nsite,
+             mujoco.mjtObj.mjOBJ_BODY: model.nbody}[objtype]
+    out = {}
+    for i in range(count):
+        name = mujoco.mj_id2name(model, objtype, i)
+        if name:
+            out[name] = i
+    return out
+
+
+def _lighten(rgb, f: float) -> list[float]:
+    return [float(c + (1.0 - c) * f) for c in rgb[:3]]
+
+
+@dataclass
+class TwinScene:
+    """The twin as the video shows it.
+
+    ``model``: a copy of the twin's MjModel with visual edits only (qpos layout unchanged):
+    disks tinted in their colours, a wide radial marker from the axle to the rim through the pin,
+    thicker rods, larger pins and P0, a larger offscreen buffer. ``missing`` lists the visual
+    features the twin's model lacks (added here as decorations instead, see :meth:`decorate`).
+    """
+
+    model: object
+    r: float
+    R: float
+    missing: tuple[str, ...]
+    disk_radius: float
+    disk_top: float
+
+    @classmethod
+    def from_model(cls, model, r: float, R: float = 1.0) -> TwinScene:
+        """Build the render copy of twin ``model`` (pin radius ``r``, rod length ``R``)."""
+        import mujoco
+
+        from linkage.twin import builder as b
+
+        m = copy.deepcopy(model)
+        geoms = _names(m, mujoco.mjtObj.mjOBJ_GEOM)
+        sites = _names(m, mujoco.mjtObj.mjOBJ_SITE)
+        bodies = _names(m, mujoco.mjtObj.mjOBJ_BODY)
+        missing = []
+        for name in (*b.DISK_BODIES, *b.ROD_BODIES):
+            if name not in bodies:
+                raise ValueError(f"the twin model has no body {name!r}; this renderer needs the "
+                                 f"bodies {b.DISK_BODIES + b.ROD_BODIES} of linkage.twin.builder")
+        disk_radius, disk_top = r + 0.04, 0.0
+        for k, name in enumerate(b.DISK_BODIES):
+            col = DISK_COLOURS[k]
+            plate = geoms.get(f"{name}_plate")
+            if plate is None:
+                missing.append(f"{name}_plate (a disk geom)")
+            else:
+                m.geom_rgba[plate] = [*_lighten(col, 0.55), 1.0]
+                disk_radius = float(m.geom_size[plate, 0])
+                disk_top = float(m.geom_pos[plate, 2] + m.geom_size[plate, 1])
+            mark = geoms.get(f"{name}_mark")
+            if mark is None:
+                missing.append(f"{name}_mark (a radial marker)")
+            else:
+                # from the axle to the rim, through the pin (the mark lies along the body x axis)
+                m.geom_size[mark, 0] = disk_radius / 2.0
+                m.geom_size[mark, 1] = MARK_HALF_WIDTH
+                m.geom_pos[mark, 0] = disk_radius / 2.0
+                m.geom_rgba[mark] = [0.12, 0.12, 0.14, 1.0]
+        for k, name in enumerate(b.ROD_BODIES):
+            bar = geoms.get(f"{name}_bar")
+            if bar is None:
+                missing.append(f"{name}_bar (a rod geom)")
+                continue
+            m.geom_size[bar, 0] = max(float(m.geom_size[bar, 0]), ROD_RADIUS)
+            m.geom_rgba[bar] = [*DISK_COLOURS[k], 1.0]
+        for name in b.PIN_SITES:
+            if name in sites:
+                m.site_size[sites[name], 0] = PIN_RADIUS
+                m.site_rgba[sites[name]] = [0.1, 0.1, 0.12, 1.0]
+            else:
+                missing.append(f"{name} (pin site)")
+        if "P0" in sites:
+            m.site_size[sites["P0"], 0] = P0_RADIUS
+            m.site_rgba[sites["P0"]] = [1.0, 0.84, 0.2, 1.0]
+        else:
+            missing.append("P0 (free-hinge site)")
+        for name in b.END_SITES[1:]:
+            if name in sites:  # rod ends 2, 3 coincide with P0: hide them
+                m.site_rgba[sites[name], 3] = 0.0
+        m.vis.headlight.ambient[:] = 0.25
+        m.vis.headlight.diffuse[:] = 0.45
+        m.vis.headlight.specular[:] = 0.1
+        return cls(model=m, r=float(r), R=float(R), missing=tuple(missing),
+                   disk_radius=disk_radius, disk_top=disk_top)
+
+    # ------------------------------------------------------------------ camera
+
+    def camera(self, name: str, aspect: float) -> CameraSpec:
+        """Camera ``top`` (down the axles), ``tilted`` (oblique), or a named camera of the model.
+
+        ``aspect`` = view width / height: the free cameras frame the whole mechanism.
+        """
+        if name not in CAMERAS:
+            return CameraSpec(fixed=name)
+        # bounding box of the disks (centres at exp(2 pi i k / 3)) in the x-y plane
+        rad = self.disk_radius
+        x0, x1 = -0.5 - rad, 1.0 + rad
+        y1 = math.sqrt(3.0) / 2.0 + rad
+        cx = 0.5 * (x0 + x1)
+        half_w, half_h = 0.5 * (x1 - x0) * 1.08, y1 * 1.08
+        fovy = math.radians(float(self.model.vis.global_.fovy))
+        t = math.tan(fovy / 2.0)
+        dist = max(half_h / t, half_w / (t * aspect))
+        if name == "top":
+            return CameraSpec(lookat=(cx, 0.0, 0.0), distance=dist, azimuth=90.0, elevation=-90.0)
+        return CameraSpec(lookat=(cx, -0.1, 0.0), distance=dist * 1.15, azimuth=90.0, elevation=-52.0)
+
+    # ------------------------------------------------------------------ decorations
+
+    def decorate(self, scene, trace: np.ndarray | None = None) -> None:
+        """Append the table, axle caps and the fading trace of P0 (``trace`` (m, 2|3), oldest first)."""
+        import mujoco
+
+        eye = np.eye(3).ravel()
+
+        def add(gtype, size, pos, rgba):
+            if scene.ngeom >= scene.maxgeom:
+                return None
+            g = scene.geoms[scene.ngeom]
+            mujoco.mjv_initGeom(g, gtype, np.asarray(size, float), np.asarray(pos, float), eye,
+                                np.asarray(rgba, np.float32))
+            g.category = mujoco.mjtCatBit.mjCAT_DECOR
+            scene.ngeom += 1
+            return g
+
+        add(mujoco.mjtGeom.mjGEOM_BOX, [2.2, 2.2, 0.005], [0.25, 0.0, TABLE_Z], [0.93, 0.93, 0.9, 1.0])
+        for k in range(3):
+            a = 2.0 * math.pi * k / 3.0
+            add(mujoco.mjtGeom.mjGEOM_CYLINDER, [0.025, 0.004, 0.0],
+                [math.cos(a), math.sin(a), self.disk_top + 0.004], [0.2, 0.2, 0.22, 1.0])
+        if trace is None or len(trace) < 2:
+            return
+        tr = np.asarray(trace, float)
+        if tr.shape[1] == 2:
+            tr = np.column_stack([tr, np.full(len(tr), self.disk_top + 0.08)])
+        n = len(tr) - 1
+        for i in range(n):
+            if scene.ngeom >= scene.maxgeom:
+                break
+            a = (i + 1) / n
+            g = add(mujoco.mjtGeom.mjGEOM_LINE, [1.0, 1.0, 1.0], tr[i], [0.9, 0.55 * a + 0.2, 0.1, a])
+            if g is None:
+                break
+            mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, TRACE_WIDTH_PX, tr[i], tr[i + 1])

@@ -1,0 +1,132 @@
+"""Resolutions of the report (quick, full, tiny): run lengths, sweep grids and video size, in time units."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+#: The paper's parameter values (dimensionless), with the equation or figure they come from.
+NU = 1.5                                   # nu of Figs. 4-14
+MU_ENERGY = 0.12                           # Fig. 4 (law (15))
+MU_SELF = 0.06                             # Figs. 6, 10 (law (18), model (21))
+MU_ANGLES_ENERGY = (0.12, 0.75)            # Fig. 5
+MU_ANGLES_SELF = (0.06, 0.39)              # Figs. 9, 14
+MU_FIG11 = (0.06, 0.75)                    # Fig. 11
+W_GEODESIC = 0.3                           # Fig. 2
+KAPPA = 0.70                               # lambda = +- kappa sqrt(W) of the geodesic flow (8)
+CIRCUIT = {"mu": 0.07497, "nu": 1.73156, "gamma": 0.05, "Omega": 20.1062}   # eq. (30)
+MU_CIRCUIT_NONHYPERBOLIC = 0.4544          # Fig. 24 (d)-(f), R1 = 2.5 kOhm
+MU_POTENTIAL_TRANSITION = 0.54             # Figs. 12, 13: chaos -> limit cycle
+
+
+def mu_grid(start: float, stop: float, step: float) -> tuple[float, ...]:
+    """Values start, start + step, ..., <= stop, rounded to 10 digits (stop included when on the grid)."""
+    if not (step > 0 and stop >= start):
+        raise ValueError(f"mu_grid needs step > 0 and stop >= start, got {start}, {stop}, {step}")
+    n = int((stop - start) / step + 1e-9) + 1
+    return tuple(round(start + k * step, 10) for k in range(n))
+
+
+@dataclasses.dataclass(frozen=True)
+class Resolution:
+    """How long and how fine every computation of the report is (times in the systems' time units).
+
+    orbit_T / orbit_transient : trajectories on the Schwarz surface (Figs. 1, 11, 22).
+    spectrum_T : recorded time of the power spectra (Figs. 2, 21). transient_T : the transients
+    (Figs. 4, 6, 10), from the small initial velocity. waveform_T : Fig. 20.
+    energy_* : the mean/std of W versus mu (Figs. 7, 12); lyap_* : exponents versus mu (Figs. 8,
+    13, 23); ortho_time : time between re-orthonormalisations (and between two angles).
+    angle_T : recorded time of one angle histogram (Figs. 5, 9, 14, 24).
+    twin_* : the MuJoCo twin (its runs cost ~ 25 us of CPU per engine step of 1e-3).
+    stated_lyap_T : the geodesic flow and the energy-surface oscillator (kappa = 0.70).
+    video_* : the rendered video. compare_quick : passed to linkage.compare.run_comparison.
+    """
+
+    name: str
+    orbit_T: float
+    orbit_transient: float
+    spectrum_T: float
+    transient_T: float
+    waveform_T: float
+    energy_mu_hinge: tuple[float, ...]
+    energy_mu_potential: tuple[float, ...]
+    energy_T: float
+    energy_transient: float
+    lyap_mu_hinge: tuple[float, ...]
+    lyap_mu_potential: tuple[float, ...]
+    lyap_mu_circuit: tuple[float, ...]
+    lyap_T: float
+    lyap_transient: float
+    ortho_time: float
+    angle_T: float
+    angle_transient: float
+    stated_lyap_T: float
+    twin_orbit_T: float
+    twin_energy_mu: tuple[float, ...]
+    twin_energy_T: float
+    twin_energy_transient: float
+    twin_lyap_T: float
+    twin_angle_T: float            # 0: no twin histogram
+    video_seconds: float
+    video_fps: float
+    video_size: tuple[int, int]
+    compare_quick: bool
+    blocks: int = 10
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready copy (tuples become lists)."""
+        return dataclasses.asdict(self)
+
+
+QUICK = Resolution(
+    name="quick",
+    orbit_T=1500.0, orbit_transient=300.0, spectrum_T=3000.0, transient_T=250.0,
+    waveform_T=200.0,
+    energy_mu_hinge=mu_grid(0.02, 0.60, 0.04), energy_mu_potential=mu_grid(0.02, 0.76, 0.04),
+    energy_T=500.0, energy_transient=300.0,
+    lyap_mu_hinge=mu_grid(0.04, 0.60, 0.14), lyap_mu_potential=mu_grid(0.06, 0.76, 0.14),
+    lyap_mu_circuit=mu_grid(0.04, 0.52, 0.12),
+    lyap_T=300.0, lyap_transient=200.0, ortho_time=1.0,
+    angle_T=150.0, angle_transient=200.0, stated_lyap_T=400.0,
+    twin_orbit_T=400.0, twin_energy_mu=(0.06, 0.39), twin_energy_T=150.0,
+    twin_energy_transient=150.0, twin_lyap_T=60.0, twin_angle_T=0.0,
+    video_seconds=4.0, video_fps=15.0, video_size=(480, 360), compare_quick=True,
+)
+
+FULL = Resolution(
+    name="full",
+    orbit_T=5000.0, orbit_transient=1000.0, spectrum_T=40000.0, transient_T=250.0,
+    waveform_T=200.0,
+    energy_mu_hinge=mu_grid(0.01, 0.60, 0.01), energy_mu_potential=mu_grid(0.01, 0.80, 0.01),
+    energy_T=10000.0, energy_transient=1000.0,
+    lyap_mu_hinge=mu_grid(0.02, 0.60, 0.02), lyap_mu_potential=mu_grid(0.02, 0.80, 0.02),
+    lyap_mu_circuit=mu_grid(0.02, 0.52, 0.02),
+    lyap_T=5000.0, lyap_transient=1000.0, ortho_time=0.5,
+    angle_T=3000.0, angle_transient=1000.0, stated_lyap_T=10000.0,
+    twin_orbit_T=2000.0, twin_energy_mu=mu_grid(0.02, 0.58, 0.08), twin_energy_T=2000.0,
+    twin_energy_transient=300.0, twin_lyap_T=1000.0, twin_angle_T=300.0,
+    video_seconds=20.0, video_fps=30.0, video_size=(640, 480), compare_quick=False,
+)
+
+#: For the tests: everything a few time units long, grids of two points.
+TINY = Resolution(
+    name="tiny",
+    orbit_T=40.0, orbit_transient=10.0, spectrum_T=80.0, transient_T=20.0, waveform_T=10.0,
+    energy_mu_hinge=(0.06, 0.3), energy_mu_potential=(0.06, 0.6), energy_T=20.0,
+    energy_transient=10.0,
+    lyap_mu_hinge=(0.06, 0.3), lyap_mu_potential=(0.06, 0.6), lyap_mu_circuit=(0.07497, 0.3),
+    lyap_T=10.0, lyap_transient=5.0, ortho_time=1.0,
+    angle_T=8.0, angle_transient=5.0, stated_lyap_T=10.0,
+    twin_orbit_T=4.0, twin_energy_mu=(0.06,), twin_energy_T=2.0, twin_energy_transient=1.0,
+    twin_lyap_T=2.0, twin_angle_T=0.0,
+    video_seconds=0.4, video_fps=10.0, video_size=(160, 120), compare_quick=True, blocks=2,
+)
+
+RESOLUTIONS = {r.name: r for r in (QUICK, FULL, TINY)}
+
+
+def resolution(name: str) -> Resolution:
+    """The resolution called ``name`` (quick, full or tiny); ``ValueError`` naming the choices."""
+    if name not in RESOLUTIONS:
+        raise ValueError(f"unknown report resolution {name!r}; choose one of {', '.join(RESOLUTIONS)}")
+    return RESOLUTIONS[name]

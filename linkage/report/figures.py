@@ -1,0 +1,245 @@
+"""Plotting for the report (matplotlib Agg): each figure saved as PNG and SVG, axes labelled with units.
+
+The paper's quantities are dimensionless (disk inertia 1, the disk centres on the unit circle,
+time in the units of eq. (8); the circuit models in the dimensionless time tau of eq. (25)).
+Axis labels say so: ``time t (dimensionless)``, ``angle (rad)``, ``1 / time unit``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+#: Axis labels (units in brackets; "dimensionless" where the paper's quantity has no unit).
+LABEL = {
+    "t": "time t (dimensionless)",
+    "tau": r"time $\tau$ (dimensionless, eq. (25))",
+    "theta": r"$\theta_{%d}$ (rad, mod $2\pi$)",
+    "theta_dot": r"$\dot\theta_i$ (rad per time unit)",
+    "W": r"kinetic energy $W$ (dimensionless)",
+    "mu": r"$\mu$ (dimensionless)",
+    "lyap": r"Lyapunov exponents $\Lambda_k$ (1 / time unit)",
+    "omega": r"angular frequency $\omega$ (rad per time unit)",
+    "psd": r"power spectral density (dB, dimensionless)",
+    "phi": r"angle $\varphi$ between stable and unstable subspaces (degrees)",
+    "density": "probability density (1 / degree)",
+    "u1": r"$u_1$ (dimensionless)",
+}
+COLORS = ("#1f4e9c", "#c0392b", "#2e8b57", "#8e44ad", "#d35400", "#16a085", "#7f8c8d")
+
+
+def plt():
+    """matplotlib.pyplot with the Agg backend (no display needed)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as pyplot
+
+    pyplot.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "font.size": 9,
+                            "axes.titlesize": 9.5, "legend.fontsize": 7.5, "svg.fonttype": "none",
+                            "axes.grid": True, "grid.alpha": 0.25})
+    return pyplot
+
+
+def save(fig, out_dir: str | os.PathLike, stem: str) -> str:
+    """Save ``fig`` as ``out_dir/stem.png`` and ``.svg``, close it; returns the PNG path's name."""
+    pyplot = plt()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for ext in ("png", "svg"):
+        tmp = out_dir / f".{stem}.{os.getpid()}.{ext}"
+        fig.savefig(tmp, format=ext, bbox_inches="tight")
+        os.replace(tmp, out_dir / f"{stem}.{ext}")
+    pyplot.close(fig)
+    return f"{stem}.png"
+
+
+def thin(n: int, m: int) -> np.ndarray:
+    """Indices of at most ``m`` evenly spread rows among ``n``."""
+    if n <= m:
+        return np.arange(n)
+    return np.linspace(0, n - 1, m).round().astype(int)
+
+
+def schwarz_axes(fig, grid: tuple[int, int, int], title: str):
+    """A 3-D axis (subplot ``grid`` = (nrows, ncols, index)) over the cube [0, 2 pi]^3."""
+    ax = fig.add_subplot(*grid, projection="3d")
+    for i, set_label in enumerate((ax.set_xlabel, ax.set_ylabel, ax.set_zlabel), start=1):
+        set_label(LABEL["theta"] % i, labelpad=-2)
+    ticks = [0, math.pi, TWO_PI]
+    ax.set_xticks(ticks, ["0", "π", "2π"])
+    ax.set_yticks(ticks, ["0", "π", "2π"])
+    ax.set_zticks(ticks, ["0", "π", "2π"])
+    ax.set_xlim(0, TWO_PI)
+    ax.set_ylim(0, TWO_PI)
+    ax.set_zlim(0, TWO_PI)
+    ax.set_title(title)
+    ax.view_init(elev=22, azim=-58)
+    ax.tick_params(pad=-2)
+    return ax
+
+
+def schwarz_scatter(ax, theta: np.ndarray, color: str = COLORS[0], max_points: int = 12000) -> None:
+    """Points theta (m, 3) reduced mod 2 pi on the 3-D axis ``ax`` (rasterised in the SVG)."""
+    th = np.mod(np.asarray(theta)[thin(len(theta), max_points)], TWO_PI)
+    ax.scatter(th[:, 0], th[:, 1], th[:, 2], s=0.3, c=color, alpha=0.55, linewidths=0,
+               rasterized=True, depthshade=False)
+
+
+def trajectory_figure(panels: list[tuple[str, np.ndarray]], out_dir, stem: str, suptitle: str) -> str:
+    """One 3-D scatter per panel ``(title, theta (m, 3))`` in a row; returns the PNG name."""
+    pyplot = plt()
+    n = len(panels)
+    fig = pyplot.figure(figsize=(3.3 * n, 3.5))
+    for i, (title, th) in enumerate(panels):
+        ax = schwarz_axes(fig, (1, n, i + 1), title)
+        schwarz_scatter(ax, th, COLORS[i % len(COLORS)])
+    fig.suptitle(suptitle, fontsize=10)
+    fig.subplots_adjust(left=0.02, right=0.98, wspace=0.12)
+    return save(fig, out_dir, stem)
+
+
+def transient_figure(panels: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]], out_dir,
+                     stem: str, suptitle: str, *, W_ref: list[tuple[str, np.ndarray, np.ndarray] | None]
+                     | None = None, time_label: str = "t") -> str:
+    """Columns of (theta_dot_i(t) above, W(t) below): panels ``(title, t (m,), theta_dot (m, 3), W (m,))``.
+
+    ``W_ref[i]``: an optional reference curve ``(label, t, W)`` drawn dashed in the W panel.
+    """
+    pyplot = plt()
+    n = len(panels)
+    fig, axes = pyplot.subplots(2, n, figsize=(4.6 * n, 4.6), sharex="col", squeeze=False,
+                                gridspec_kw={"height_ratios": [1.6, 1]})
+    for j, (title, t, thd, W) in enumerate(panels):
+        a, b = axes[0, j], axes[1, j]
+        for i in range(3):
+            a.plot(t, thd[:, i], lw=0.7, color=COLORS[i], label=rf"$\dot\theta_{i + 1}$")
+        a.set_ylabel(LABEL["theta_dot"])
+        a.set_title(title)
+        a.legend(loc="upper left", ncol=3, frameon=False)
+        b.plot(t, W, lw=0.9, color="black", label="W")
+        ref = W_ref[j] if W_ref else None
+        if ref is not None:
+            b.plot(ref[1], ref[2], lw=1.2, ls="--", color=COLORS[1], label=ref[0])
+            b.legend(loc="lower right", frameon=False)
+        b.set_ylabel(LABEL["W"])
+        b.set_xlabel(LABEL[time_label])
+    fig.suptitle(suptitle, fontsize=10)
+    fig.tight_layout()
+    return save(fig, out_dir, stem)
+
+
+def spectrum_figure(panels: list[tuple[str, np.ndarray, np.ndarray]], out_dir, stem: str,
+                    suptitle: str, *, omega_max: float | None = None) -> str:
+    """Power spectra in dB versus angular frequency: panels ``(label, omega (m,), P (m,))`` overlaid."""
+    pyplot = plt()
+    fig, ax = pyplot.subplots(figsize=(6.2, 3.6))
+    for i, (label, om, P) in enumerate(panels):
+        P = np.asarray(P, dtype=float)
+        ref = P[1:].max() if P.size > 1 and P[1:].max() > 0 else 1.0
+        ax.plot(om[1:], 10 * np.log10(np.maximum(P[1:], 1e-300) / ref), lw=0.8,
+                color=COLORS[i % len(COLORS)], label=label)
+    if omega_max is not None:
+        ax.set_xlim(0, omega_max)
+    ax.set_ylim(bottom=-70, top=5)
+    ax.set_xlabel(LABEL["omega"])
+    ax.set_ylabel("power spectral density\n(dB below its maximum)")
+    ax.set_title(suptitle)
+    ax.legend(frameon=False)
+    fig.tight_layout()
+    return save(fig, out_dir, stem)
+
+
+def sweep_figure(curves: list[dict], out_dir, stem: str, title: str, ylabel: str,
+                 *, hline: float | None = None, vline: tuple[float, str] | None = None) -> str:
+    """Curves versus mu with error bars: each ``{"x", "y", "err" (optional), "label", "style"}``."""
+    pyplot = plt()
+    fig, ax = pyplot.subplots(figsize=(5.6, 3.8))
+    for i, c in enumerate(curves):
+        style = {"marker": "o", "ms": 3, "lw": 1.0, "color": COLORS[i % len(COLORS)], "capsize": 2}
+        style.update(c.get("style", {}))
+        err = c.get("err")
+        ax.errorbar(np.asarray(c["x"]), np.asarray(c["y"]),
+                    yerr=None if err is None else np.asarray(err), label=c["label"], **style)
+    if hline is not None:
+        ax.axhline(hline, color="grey", lw=0.6, ls=":")
+    if vline is not None:
+        ax.axvline(vline[0], color="grey", lw=0.8, ls="--")
+        ax.text(vline[0], ax.get_ylim()[1], " " + vline[1], va="top", ha="left", fontsize=7, color="grey")
+    ax.set_xlabel(LABEL["mu"])
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(frameon=False, ncol=2 if len(curves) > 4 else 1)
+    fig.tight_layout()
+    return save(fig, out_dir, stem)
+
+
+def angle_figure(panels: list[tuple[str, np.ndarray]], out_dir, stem: str, suptitle: str,
+                 *, ncols: int | None = None, bins: int = 45) -> str:
+    """Histograms of the angles (panels ``(title, phi (m,) in radians)``), in degrees on [0, 90]."""
+    pyplot = plt()
+    n = len(panels)
+    ncols = ncols or n
+    nrows = math.ceil(n / ncols)
+    fig, axes = pyplot.subplots(nrows, ncols, figsize=(2.9 * ncols, 2.5 * nrows), squeeze=False)
+    for k, (title, phi) in enumerate(panels):
+        ax = axes[k // ncols, k % ncols]
+        deg = np.degrees(np.asarray(phi, dtype=float))
+        ax.hist(deg, bins=bins, range=(0, 90), density=True, color=COLORS[k % len(COLORS)], alpha=0.85)
+        ax.set_xlim(0, 90)
+        ax.set_title(title)
+        ax.set_xlabel(LABEL["phi"] if k // ncols == nrows - 1 else "")
+        if k % ncols == 0:
+            ax.set_ylabel(LABEL["density"])
+        if deg.size:
+            ax.axvline(deg.min(), color="black", lw=0.6, ls=":")
+    for k in range(n, nrows * ncols):
+        axes[k // ncols, k % ncols].axis("off")
+    fig.suptitle(suptitle, fontsize=10)
+    fig.tight_layout()
+    return save(fig, out_dir, stem)
+
+
+def waveform_figure(panels: list[tuple[str, np.ndarray, np.ndarray]], out_dir, stem: str,
+                    suptitle: str) -> str:
+    """Stacked u1(tau) panels ``(title, tau (m,), u1 (m,))`` with a common y range."""
+    pyplot = plt()
+    n = len(panels)
+    fig, axes = pyplot.subplots(n, 1, figsize=(8.0, 1.7 * n + 0.6), sharex=True, squeeze=False)
+    lim = max(float(np.max(np.abs(u))) for _t, _tau, u in panels) * 1.08 or 1.0
+    for k, (title, tau, u) in enumerate(panels):
+        ax = axes[k, 0]
+        ax.plot(tau - tau[0], u, lw=0.6, color=COLORS[k % len(COLORS)])
+        ax.set_ylim(-lim, lim)
+        ax.set_ylabel(LABEL["u1"])
+        ax.set_title(title, loc="left")
+    axes[-1, 0].set_xlabel(r"time $\tau - \tau_0$ (dimensionless, after the transient)")
+    fig.suptitle(suptitle, fontsize=10)
+    fig.tight_layout()
+    return save(fig, out_dir, stem)
+
+
+def bars_figure(groups: list[tuple[str, list[float], list[float], list[float]]], out_dir, stem: str,
+                title: str) -> str:
+    """Measured (with error bars) against stated values: groups ``(label, stated, measured, err)``."""
+    pyplot = plt()
+    n = len(groups)
+    fig, axes = pyplot.subplots(1, n, figsize=(3.3 * n, 3.2), squeeze=False)
+    for k, (label, stated, meas, err) in enumerate(groups):
+        ax = axes[0, k]
+        idx = np.arange(1, len(meas) + 1)
+        ax.bar(idx - 0.18, stated, width=0.36, color="#bbbbbb", label="paper")
+        ax.bar(idx + 0.18, meas, width=0.36, yerr=err, color=COLORS[k % len(COLORS)], capsize=2,
+               label="measured")
+        ax.axhline(0, color="black", lw=0.5)
+        ax.set_xticks(idx, [rf"$\Lambda_{i}$" for i in idx])
+        ax.set_ylabel(LABEL["lyap"] if k == 0 else "")
+        ax.set_title(label)
+        ax.legend(frameon=False)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return save(fig, out_dir, stem)

@@ -1,0 +1,79 @@
+"""The MuJoCo mechanical twin of the triple linkage: MJCF builder, exact state conversions, System."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from linkage.twin.builder import MODEL_XML, SCENE_XML, TwinParams, build_model, build_spec, to_xml
+from linkage.twin.system import TwinFullSystem, TwinInstabilityError, TwinSystem
+
+__all__ = [
+    "MODEL_XML",
+    "SCENE_XML",
+    "TwinFullSystem",
+    "TwinInstabilityError",
+    "TwinParams",
+    "TwinSystem",
+    "build_model",
+    "build_spec",
+    "make_twin",
+    "to_xml",
+]
+
+#: make_twin keyword -> TwinParams field (the common keywords of linkage.registry and the twin's own).
+_PARAM_KEYS = {
+    "torque": "torque", "mu": "mu", "nu": "nu", "r": "r", "R": "R", "rod_mass": "rod_mass",
+    "dt": "timestep", "integrator": "integrator", "solref": "solref", "solimp": "solimp",
+    "disk_inertia": "disk_inertia", "rod_radius": "rod_radius", "tolerance": "tolerance",
+    "iterations": "iterations",
+}
+#: System options (not model parameters).
+_OPTIONS = ("W", "full_state", "input_tol", "fd_eps", "gap_tol", "cache_size", "ledger_size")
+
+
+def make_twin(**params: Any) -> TwinSystem | TwinFullSystem:
+    """Build the twin as an :class:`analysis.System`.
+
+    Common keywords: ``torque`` (``"none"``, ``"energy"`` = law (15), ``"self"`` = law (18);
+    default ``"self"``), ``mu``, ``nu`` (defaults: the paper's, 0.12 / 0.06 and 1.5; not with
+    torque ``"none"``), ``r`` (pin radius, default 0.1 as for ``exact``), ``R`` (rod length, 1),
+    ``rod_mass`` (0.01), ``W`` (initial kinetic energy, torque ``"none"`` only, default 0.3).
+    Twin keywords: ``dt`` (engine timestep, 1e-3), ``integrator`` (``"RK4"``), ``solref``,
+    ``solimp``, ``disk_inertia`` (1), ``rod_radius``, ``tolerance``, ``iterations`` (solver);
+    options ``full_state`` (True: the 12-D engine state, :class:`TwinFullSystem`), ``input_tol``,
+    ``fd_eps``, ``gap_tol`` (largest closure residual / R accepted, default 1e-4), ``cache_size``,
+    ``ledger_size``. Keywords given as ``None`` are ignored; unknown ones
+    raise ``TypeError`` naming them. See docs/twin.md.
+    """
+    given = {k: v for k, v in params.items() if v is not None}
+    unknown = sorted(set(given) - set(_PARAM_KEYS) - set(_OPTIONS))
+    if unknown:
+        raise TypeError(f"twin: unknown parameter(s) {', '.join(unknown)}; the twin takes "
+                        f"{', '.join(list(_PARAM_KEYS) + list(_OPTIONS))}")
+    torque = given.get("torque", "self")
+    if torque == "none":
+        bad = sorted({"mu", "nu"} & set(given))
+        if bad:
+            raise TypeError(f"twin: {', '.join(bad)} do not apply with torque 'none' (they are the gains "
+                            f"of the torque laws energy/self)")
+    elif "W" in given:
+        raise TypeError(f"twin: W (kinetic energy of the conservative flow) applies only with torque "
+                        f"'none'; the torque law {torque!r} sets the energy itself")
+    fields = {_PARAM_KEYS[k]: v for k, v in given.items() if k in _PARAM_KEYS}
+    fields.setdefault("torque", torque)
+    for k in ("solref", "solimp"):
+        if k in fields:
+            try:
+                fields[k] = tuple(float(x) for x in fields[k])
+            except (TypeError, ValueError):
+                raise TypeError(f"{k} must be a sequence of numbers, got {fields[k]!r}") from None
+    p = TwinParams(**fields)
+    opts = {k: given[k] for k in _OPTIONS if k in given}
+    full = opts.pop("full_state", False)
+    if not isinstance(full, bool):
+        raise TypeError(f"full_state must be True or False, got {full!r}")
+    if full:
+        for k in ("cache_size", "ledger_size"):
+            opts.pop(k, None)
+        return TwinFullSystem(p, **opts)
+    return TwinSystem(p, **opts)

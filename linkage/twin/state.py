@@ -1,0 +1,154 @@
+"""Exact conversions between the disk state (theta, theta_dot) and the twin's qpos/qvel, and the closure gap."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from linkage import geometry
+
+#: qpos (= qvel) order of the model's joints: theta1, psi1, theta2, psi2, theta3, psi3 (depth-first
+#: body order disk1, rod1, disk2, rod2, disk3, rod3; a test checks it against jnt_qposadr).
+THETA_IDX = np.array([0, 2, 4])
+PSI_IDX = np.array([1, 3, 5])
+NQ = 6
+#: Frame angle alpha_k = 2 pi k / 3 + pi of disk k (wrapped), see builder.disk_frame_angle.
+ALPHA = np.array([math.atan2(math.sin(a), math.cos(a)) for a in (2 * math.pi * k / 3 + math.pi for k in range(3))])
+_C = geometry.CENTRES[:, 0] + 1j * geometry.CENTRES[:, 1]
+#: |F| (lengths, relative to R) and relative |dF/dt| below which a state counts as on the closure surface.
+ON_SURFACE_TOL = 1e-6
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-pi, pi)."""
+    return np.mod(a + math.pi, 2.0 * math.pi) - math.pi
+
+
+def rod_kinematics(theta: np.ndarray, omega: np.ndarray, r: float) -> tuple[np.ndarray, ...]:
+    """Rods aimed from the pins at the circumcentre O of the pin triangle, and their rates.
+
+    theta, omega : (..., 3) disk angles (rad) and angular velocities (rad/time). Returns
+    ``(phi, phi_dot, O, O_dot)``: world rod angles (..., 3), their rates (..., 3), the circumcentre
+    (..., 2) and its velocity (..., 2). Exact on and off the closure surface (O is the hinge P0
+    when F = 0); no projection of omega.
+    """
+    theta = np.asarray(theta, dtype=float)
+    omega = np.asarray(omega, dtype=float)
+    q = r * _C * np.exp(1j * theta)  # P_k = c_k - q_k
+    P = _C - q
+    qx, qy = q.real, q.imag
+    # dP_k/dt = -i q_k omega_k
+    Pdx, Pdy = qy * omega, -qx * omega
+    z1, z2, z3 = P[..., 0], P[..., 1], P[..., 2]
+    a2, b2, c2 = np.abs(z1) ** 2, np.abs(z2) ** 2, np.abs(z3) ** 2
+    den = np.conj(z1) * (z2 - z3) + np.conj(z2) * (z3 - z1) + np.conj(z3) * (z1 - z2)
+    O = (a2 * (z2 - z3) + b2 * (z3 - z1) + c2 * (z1 - z2)) / den
+    Dx = O.real[..., None] - P.real
+    Dy = O.imag[..., None] - P.imag
+    # (P_0 - P_k) . O_dot = D_k . Pdot_k - D_0 . Pdot_0, k = 1, 2
+    s = Dx * Pdx + Dy * Pdy
+    a11 = P.real[..., 0] - P.real[..., 1]
+    a12 = P.imag[..., 0] - P.imag[..., 1]
+    a21 = P.real[..., 0] - P.real[..., 2]
+    a22 = P.imag[..., 0] - P.imag[..., 2]
+    b1 = s[..., 1] - s[..., 0]
+    b2_ = s[..., 2] - s[..., 0]
+    det = a11 * a22 - a12 * a21
+    Ox_dot = (b1 * a22 - a12 * b2_) / det
+    Oy_dot = (a11 * b2_ - a21 * b1) / det
+    Ddx = Ox_dot[..., None] - Pdx
+    Ddy = Oy_dot[..., None] - Pdy
+    phi = np.arctan2(Dy, Dx)
+    phi_dot = (Dx * Ddy - Dy * Ddx) / (Dx * Dx + Dy * Dy)
+    return phi, phi_dot, np.stack([O.real, O.imag], axis=-1), np.stack([Ox_dot, Oy_dot], axis=-1)
+
+
+def lift_arrays(theta, omega, r: float, R: float) -> tuple[np.ndarray, np.ndarray]:
+    """qpos, qvel (..., 6) of the mechanism at disk angles theta and rates omega (..., 3).
+
+    The disk joints get theta and omega unchanged; the rod joints ``psi_k = phi_k - alpha_k - theta_k``
+    (wrapped to [-pi, pi)) point each rod at the circumcentre of the pins, with the matching rates.
+    On the closure surface (F = 0, grad F . omega = 0) the rod ends meet at P0 and the constraints
+    and their velocities vanish to round-off. ``R`` is unused (rods have length R by construction)
+    but kept for a uniform signature.
+    """
+    del R
+    theta = np.asarray(theta, dtype=float)
+    omega = np.asarray(omega, dtype=float)
+    phi, phi_dot, _O, _Od = rod_kinematics(theta, omega, r)
+    shape = theta.shape[:-1] + (NQ,)
+    qpos = np.empty(shape)
+    qvel = np.empty(shape)
+    qpos[..., THETA_IDX] = theta
+    qpos[..., PSI_IDX] = _wrap(phi - ALPHA - theta)
+    qvel[..., THETA_IDX] = omega
+    qvel[..., PSI_IDX] = phi_dot - omega
+    return qpos, qvel
+
+
+def disk_state(qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+    """The disk state x = (theta1..3, theta_dot1..3), (..., 6), of qpos, qvel (..., 6). Exact (a copy)."""
+    qpos = np.asarray(qpos, dtype=float)
+    qvel = np.asarray(qvel, dtype=float)
+    return np.concatenate([qpos[..., THETA_IDX], qvel[..., THETA_IDX]], axis=-1)
+
+
+def rod_ends(qpos: np.ndarray, r: float, R: float) -> np.ndarray:
+    """World positions (..., 3, 2) of the rod ends P0 (rod1), end2, end3 at qpos (..., 6)."""
+    qpos = np.asarray(qpos, dtype=float)
+    theta = qpos[..., THETA_IDX]
+    pins = _C * (1.0 - r * np.exp(1j * theta))
+    ends = pins + R * np.exp(1j * (ALPHA + theta + qpos[..., PSI_IDX]))
+    return np.stack([ends.real, ends.imag], axis=-1)
+
+
+def closure_gap(qpos: np.ndarray, r: float, R: float) -> np.ndarray:
+    """Closure residual of the mechanism relative to R: max_k |end_k - P0| / R over k = 2, 3; qpos (..., 6) -> (...)."""
+    e = rod_ends(qpos, r, R)
+    d2 = np.linalg.norm(e[..., 1, :] - e[..., 0, :], axis=-1)
+    d3 = np.linalg.norm(e[..., 2, :] - e[..., 0, :], axis=-1)
+    return np.maximum(d2, d3) / R
+
+
+def project_theta(theta, r: float, R: float) -> np.ndarray:
+    """A point (3,) of the closure surface F = 0 near theta (3,) (Newton along grad F, linkage.geometry.place)."""
+    return geometry.place(np.asarray(theta, dtype=float), r, R).theta
+
+
+def project_omega(theta, omega, r: float, R: float) -> np.ndarray:
+    """omega (3,) projected on the tangent plane grad F . omega = 0 at theta (3,)."""
+    return geometry.project_velocity(np.asarray(theta, dtype=float), np.asarray(omega, dtype=float), r, R)
+
+
+def surface_defect(x: np.ndarray, r: float, R: float) -> tuple[float, float]:
+    """(|F(theta)| / R, |grad F . omega| / (|grad F| |omega|)) of the disk state x (6,)."""
+    F, g, _H = geometry.closure_derivs_nb(np.ascontiguousarray(x[:3], dtype=float), r, R)
+    w = x[3:]
+    gn = float(np.sqrt(g @ g))
+    wn = float(np.sqrt(w @ w))
+    rate = abs(float(g @ w)) / (gn * wn) if wn > 0 and gn > 0 else 0.0
+    return abs(float(F)) / R, rate
+
+
+def project_state(x, r: float, R: float) -> np.ndarray:
+    """The disk state (6,) on the closure surface nearest x (6,): theta by Newton, omega by projection."""
+    x = np.asarray(x, dtype=float)
+    th = project_theta(x[:3], r, R)
+    return np.concatenate([th, project_omega(th, x[3:], r, R)])
+
+
+def physical_basis(x: np.ndarray, r: float, R: float) -> np.ndarray:
+    """Orthonormal basis (6, 4) of the physical tangent space at the disk state x (6,).
+
+    The perturbations (d theta, d omega) that keep F = 0 and dF/dt = grad F . omega = 0 to first
+    order: grad F . d theta = 0 and (Hess F omega) . d theta + grad F . d omega = 0.
+    """
+    _F, g, H = geometry.closure_derivs_nb(np.ascontiguousarray(x[:3], dtype=float), r, R)
+    N = np.zeros((2, 6))
+    N[0, :3] = g
+    N[1, :3] = H @ x[3:]
+    N[1, 3:] = g
+    # complete orthonormal basis: QR of [N^T | I]; the last 4 columns span the null space of N
+    Q, _ = np.linalg.qr(np.concatenate([N.T, np.eye(6)], axis=1), mode="complete")
+    return np.ascontiguousarray(Q[:, 2:6])
