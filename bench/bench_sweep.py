@@ -1,6 +1,6 @@
 """Sweep throughput with 1 and 2 Dask workers (target >= 1.8x on 2 cores), and batched versus one-by-one twins.
 
-Run: ``.venv/bin/python bench/bench_sweep.py [--points 16] [--T 1500] [--twins 8]``. Both
+Run: ``.venv/bin/python bench/bench_sweep.py [--points 16] [--T 1500] [--twins 4] [--twin-T 20]``. Both
 measurements are made side by side in this one run and printed as ratios. Cluster start-up and
 the first (compiling, importing) point of each worker are excluded: they are paid once per sweep,
 not per point.
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 import time
@@ -47,12 +48,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--system", default="hinge", help="system of the throughput sweep (default: hinge)")
     p.add_argument("--points", type=int, default=16, help="points of the throughput sweep")
     p.add_argument("--T", type=float, default=1500.0, help="time units per point")
-    p.add_argument("--twins", type=int, default=8, help="twins in the batch comparison")
-    p.add_argument("--twin-T", type=float, default=50.0, help="time units per twin")
+    p.add_argument("--twins", type=int, default=4, help="twins in the batch comparison")
+    p.add_argument("--twin-T", type=float, default=20.0, help="time units per twin")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     args = p.parse_args(argv)
 
     spec = _spec(args.system, args.points, args.T)
+    load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as d:
         r1 = throughput(1, spec, Path(d))
         r2 = throughput(2, spec, Path(d))
@@ -65,9 +67,14 @@ def main(argv: list[str] | None = None) -> int:
         res["batch"] = f"unavailable: {exc}"
     else:
         res["batch"] = bench_batch(args.twins, args.twin_T)
+    res["cores"] = os.cpu_count()
+    res["load_average"] = [load0, os.getloadavg()[0]]
     if args.json:
         print(json.dumps(res))
         return 0
+    print(f"{res['cores']} cores; 1-minute load average {load0:.1f} before, "
+          f"{res['load_average'][1]:.1f} after" + ("  (busy machine: the ratios understate)"
+                                                   if max(res["load_average"]) > 1.5 else ""))
     print(f"sweep throughput, {args.system}, {args.points} points of T = {args.T:g}:")
     print(f"  1 worker : {r1:7.3f} points/s")
     print(f"  2 workers: {r2:7.3f} points/s   ratio {r2 / r1:.2f}x (target >= 1.8x on 2 cores)")

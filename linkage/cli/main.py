@@ -13,8 +13,10 @@ from linkage.cli.common import CLIError
 # Subcommand name -> (module under linkage.cli, one-line help). Each module defines
 # ``register(parser)`` (adds its options) and ``run(args) -> int``.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "render": ("render_cmd", "off-screen MP4 video of the MuJoCo twin (disks, rods, P0's trace, readouts)"),
     "geometry": ("geometry_cmd", "closure geometry: place the mechanism, map the valid (r, R) range"),
     "sweep": ("sweep_cmd", "parameter sweeps on Dask (local or a cluster), resumable, to netCDF; plots"),
+    "report": ("report_cmd", "the paper's figures, reduced equations and twin side by side: page, JSON, video"),
     "lyapunov": ("lyapunov_cmd", "Lyapunov spectrum (Benettin/QR), physical or full space, with error bars"),
     "angles": ("angles_cmd", "angle criterion of hyperbolicity: statistics and histogram of phi"),
 }

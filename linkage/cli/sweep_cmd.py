@@ -12,6 +12,7 @@ Run the same command again after an interruption: only the missing points are co
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from linkage.cli.common import CLIError, add_run_options, add_system_options, emit, system_params
@@ -117,8 +118,11 @@ def run(args: argparse.Namespace) -> int:
     outcome = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers,
                         fresh=args.fresh, progress=not args.quiet, batch=args.batch,
                         threads=args.threads)
-    if args.plot is not None and (outcome.computed or outcome.reused):
-        _plot(outcome.dataset, args.plot)
+    if args.plot is not None:
+        if outcome.computed or outcome.reused:
+            _plot(outcome.dataset, args.plot)
+        else:
+            print(f"linkage sweep: no point finished, so no plot {args.plot}", file=sys.stderr)
     result: dict[str, Any] = {
         "out": str(outcome.out), "system": spec.system, "quantity": spec.quantity,
         "params": list(spec.params), "points": outcome.total, "computed": len(outcome.computed),

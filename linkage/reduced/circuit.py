@@ -15,7 +15,7 @@ from linkage.reduced.layout import P_GAMMA, P_MU, P_NU
 # With gamma = 0, w - sum cos(theta) is a first integral of (29), and w = G turns (29) into (21).
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def circuit_field(x, sn, cs, sO, cO, p, out):
     """Vector field of (27), state (theta1..3, u1..3, w), into out (7,).
 
@@ -34,7 +34,7 @@ def circuit_field(x, sn, cs, sO, cO, p, out):
     out[6] = -p[P_GAMMA] * w - 2.0 * acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def circuit_field_jac(x, sn, cs, sO, cO, p, out, J):
     """Field of (27) into out (7,) and its analytic Jacobian into J (7, 7) (arguments as circuit_field)."""
     mu = p[P_MU]
@@ -63,7 +63,7 @@ def circuit_field_jac(x, sn, cs, sO, cO, p, out, J):
     J[6, 6] = -p[P_GAMMA]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def averaged_field(x, sn, p, out):
     """Vector field of the averaged circuit (29) into out (7,); sn (3,) = sin of the angles."""
     mu = p[P_MU]
@@ -79,7 +79,7 @@ def averaged_field(x, sn, p, out):
     out[6] = -p[P_GAMMA] * w - acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def averaged_field_jac(x, sn, cs, p, out, J):
     """Field of (29) into out (7,) and its analytic Jacobian into J (7, 7); sn, cs = sin, cos of x[:3]."""
     mu = p[P_MU]

@@ -14,7 +14,7 @@ from linkage.reduced.torque import torque, torque_jac
 # At R = 1, r -> 0: F = -(r/3) sum cos theta + O(r^2), and the model tends to the hinge model.
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def exact_constraint(x, p, g, H, th):
     """F(theta; r, R) at state x; writes grad F into g (3,), Hess F into H (3, 3); th (3,) scratch."""
     th[0] = x[0]
@@ -23,7 +23,7 @@ def exact_constraint(x, p, g, H, th):
     return closure_derivs_into_nb(th, p[P_R], p[P_RROD], g, H)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def exact_multiplier(x, p, g, H, th):
     """Lambda at state x (6,): the multiplier that makes F_ddot = 0."""
     exact_constraint(x, p, g, H, th)
@@ -37,7 +37,7 @@ def exact_multiplier(x, p, g, H, th):
     return (g[0] * m0 + g[1] * m1 + g[2] * m2 + q) / gg
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def exact_field(x, p, out, g, H, th):
     """Vector field of the exact model into out (6,); g, H, th are scratch (3,), (3, 3), (3,)."""
     lam = exact_multiplier(x, p, g, H, th)
@@ -50,7 +50,7 @@ def exact_field(x, p, out, g, H, th):
     out[5] = m2 - lam * g[2]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _quad_hess(th, w, p, g, H):
     closure_derivs_into_nb(th, p[P_R], p[P_RROD], g, H)
     q = 0.0
@@ -60,7 +60,7 @@ def _quad_hess(th, w, p, g, H):
     return q
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def exact_field_jac(x, p, out, J, D, g, H, th, g2, H2):
     """Field into out (6,) and Jacobian into J (6, 6).
 

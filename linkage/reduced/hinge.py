@@ -17,7 +17,7 @@ from linkage.reduced.torque import torque, torque_jac
 # G_ddot = 0, so G and G_dot evolve as G0 + G_dot0 t: two neutral non-physical directions.
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def schwarz_multiplier(x, p):
     """Lambda of (14), corrected, at state x (6,): the multiplier that makes G_ddot = 0."""
     s0, s1, s2 = math.sin(x[0]), math.sin(x[1]), math.sin(x[2])
@@ -29,7 +29,7 @@ def schwarz_multiplier(x, p):
     return N / S
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def hinge_field(x, sn, cs, p, out):
     """Vector field of the hinge model into out (6,); sn, cs (3,) = sin, cos of the angles x[:3]."""
     s0, s1, s2 = sn[0], sn[1], sn[2]
@@ -46,7 +46,7 @@ def hinge_field(x, sn, cs, p, out):
     out[5] = m2 - lam * s2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def hinge_field_jac(x, sn, cs, p, out, J, D):
     """Field into out (6,) and its analytic Jacobian into J (6, 6); sn, cs = sin, cos of x[:3]; D scratch."""
     law = int(p[P_LAW])
@@ -82,7 +82,7 @@ def hinge_field_jac(x, sn, cs, p, out, J, D):
         J[3 + k, k] -= lam * c[k]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def schwarz_constraint(x, g, H):
     """G = sum cos(theta) at state x; writes grad G = -sin(theta) into g (3,), Hess G into H (3, 3)."""
     G = 0.0

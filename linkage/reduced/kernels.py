@@ -21,6 +21,7 @@ from linkage.reduced.hinge import (
     schwarz_multiplier,
 )
 from linkage.reduced.layout import (
+    AVERAGED,
     CIRCUIT,
     EXACT,
     HINGE,
@@ -31,8 +32,10 @@ from linkage.reduced.layout import (
 )
 from linkage.reduced.potential import potential_field, potential_field_jac
 
-# One set of kernels serves every system: they dispatch on the integer system code `kind`, so each
-# kernel is compiled once (cache=True) whatever the system. Status codes returned by the kernels:
+# One set of kernels serves every system: they branch on the integer system code `kind`, so each
+# public kernel is compiled once (cache=True). The helpers are inlined at the numba-IR level
+# (inline="always"): a call to a non-inlined function with array arguments costs ~30 ns here,
+# more than a field evaluation. Status codes returned by the kernels:
 OK, NONFINITE, DRIFT, MAXSTEPS = 0, 1, 2, 3
 
 #: Position projection stops when |C| <= TOL_POS (C = G or F, both O(1) quantities).
@@ -50,24 +53,12 @@ TWO_PI = 2.0 * math.pi
 # Trigonometry: each RK4 step calls sin/cos of the three angles once (and of Omega t for (27)); the
 # stage points and the end point get theirs by the addition theorem from the displacement d, with
 # sin d, cos d from their Taylor series (|d| < 0.3: truncation < 3e-17). The step remains a pure
-# function of the state (bitwise reproducible), and costs a quarter of the libm calls.
+# function of the state (bitwise reproducible) and needs a quarter of the library calls.
+
+INLINE = "always"
 
 
-
-@numba.njit(cache=True)
-def _scratch():
-    """Scratch arrays of the fields: D (3, 3), g (3,), H (3, 3), th (3,), g2 (3,), H2 (3, 3)."""
-    return (np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3),
-            np.empty((3, 3)))
-
-
-@numba.njit(cache=True)
-def _trig_scratch():
-    """sin/cos at the base point and at a shifted point, and a displacement: 5 arrays (3,)."""
-    return np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _sincos_small(d):
     if abs(d) < 0.3:
         z = d * d
@@ -79,14 +70,14 @@ def _sincos_small(d):
     return math.sin(d), math.cos(d)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _trig(x, sn, cs):
     for i in range(3):
         sn[i] = math.sin(x[i])
         cs[i] = math.cos(x[i])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _shift(sb, cb, d, sn, cs):
     """sin, cos of (base angles + d) from those of the base angles (sb, cb)."""
     for i in range(3):
@@ -95,107 +86,98 @@ def _shift(sb, cb, d, sn, cs):
         cs[i] = cb[i] * cd - sb[i] * sd
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _wrap(x):
     for i in range(3):
         if abs(x[i]) > WRAP:
             x[i] -= TWO_PI * math.floor(x[i] / TWO_PI + 0.5)
 
 
-# Field adapters with one signature. The public kernels take `kind` as a literal (numba.literally),
-# so each is compiled once per system with the other systems' branches pruned and the small fields
-# inlined (a runtime `kind` would cost ~3x: arrays passed to non-inlined calls are refcounted).
+# Field adapters: one signature for every system (sn, cs = sin, cos of x[:3]; sO, cO = sin, cos of
+# Omega t; g, H, th = scratch of the exact model; D, g2, H2 = scratch of the Jacobians).
 
 
-@numba.njit(cache=True)
-def _f_hinge(x, sn, cs, sO, cO, p, out, sc):
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _f_hinge(x, sn, cs, sO, cO, p, out, g, H, th):
     hinge_field(x, sn, cs, p, out)
 
 
-@numba.njit(cache=True)
-def _f_exact(x, sn, cs, sO, cO, p, out, sc):
-    exact_field(x, p, out, sc[1], sc[2], sc[3])
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _f_exact(x, sn, cs, sO, cO, p, out, g, H, th):
+    exact_field(x, p, out, g, H, th)
 
 
-@numba.njit(cache=True)
-def _f_potential(x, sn, cs, sO, cO, p, out, sc):
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _f_potential(x, sn, cs, sO, cO, p, out, g, H, th):
     potential_field(x, sn, cs, p, out)
 
 
-@numba.njit(cache=True)
-def _f_circuit(x, sn, cs, sO, cO, p, out, sc):
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _f_circuit(x, sn, cs, sO, cO, p, out, g, H, th):
     circuit_field(x, sn, cs, sO, cO, p, out)
 
 
-@numba.njit(cache=True)
-def _f_averaged(x, sn, cs, sO, cO, p, out, sc):
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _f_averaged(x, sn, cs, sO, cO, p, out, g, H, th):
     averaged_field(x, sn, p, out)
 
 
-@numba.njit(cache=True)
-def _j_hinge(x, sn, cs, sO, cO, p, out, J, sc):
-    hinge_field_jac(x, sn, cs, p, out, J, sc[0])
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _j_hinge(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
+    hinge_field_jac(x, sn, cs, p, out, J, D)
 
 
-@numba.njit(cache=True)
-def _j_exact(x, sn, cs, sO, cO, p, out, J, sc):
-    exact_field_jac(x, p, out, J, sc[0], sc[1], sc[2], sc[3], sc[4], sc[5])
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _j_exact(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
+    exact_field_jac(x, p, out, J, D, g, H, th, g2, H2)
 
 
-@numba.njit(cache=True)
-def _j_potential(x, sn, cs, sO, cO, p, out, J, sc):
-    potential_field_jac(x, sn, cs, p, out, J, sc[0])
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _j_potential(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
+    potential_field_jac(x, sn, cs, p, out, J, D)
 
 
-@numba.njit(cache=True)
-def _j_circuit(x, sn, cs, sO, cO, p, out, J, sc):
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _j_circuit(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
     circuit_field_jac(x, sn, cs, sO, cO, p, out, J)
 
 
-@numba.njit(cache=True)
-def _j_averaged(x, sn, cs, sO, cO, p, out, J, sc):
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _j_averaged(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
     averaged_field_jac(x, sn, cs, p, out, J)
 
 
-@numba.njit(cache=True)
-def _field(kind, x, sn, cs, sO, cO, p, out, sc):
-    """The vector field at x into out; sn, cs = sin, cos of x[:3]; sO, cO = sin, cos of Omega t."""
+@numba.njit(cache=True, error_model="numpy")
+def _field(kind, x, sn, cs, sO, cO, p, out, g, H, th):
+    """The vector field at x into out (runtime dispatch on kind: reference paths, DOP853)."""
     if kind == HINGE:
-        _f_hinge(x, sn, cs, sO, cO, p, out, sc)
-    elif kind == EXACT:
-        _f_exact(x, sn, cs, sO, cO, p, out, sc)
+        _f_hinge(x, sn, cs, sO, cO, p, out, g, H, th)
     elif kind == POTENTIAL:
-        _f_potential(x, sn, cs, sO, cO, p, out, sc)
+        _f_potential(x, sn, cs, sO, cO, p, out, g, H, th)
     elif kind == CIRCUIT:
-        _f_circuit(x, sn, cs, sO, cO, p, out, sc)
+        _f_circuit(x, sn, cs, sO, cO, p, out, g, H, th)
+    elif kind == AVERAGED:
+        _f_averaged(x, sn, cs, sO, cO, p, out, g, H, th)
     else:
-        _f_averaged(x, sn, cs, sO, cO, p, out, sc)
+        _f_exact(x, sn, cs, sO, cO, p, out, g, H, th)
 
 
-@numba.njit(cache=True)
-def _field_jac(kind, x, sn, cs, sO, cO, p, out, J, sc):
-    """The vector field into out and its Jacobian into J (arguments as _field)."""
+@numba.njit(cache=True, error_model="numpy")
+def _field_jac(kind, x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
+    """The vector field into out and its Jacobian into J (runtime dispatch on kind)."""
     if kind == HINGE:
-        _j_hinge(x, sn, cs, sO, cO, p, out, J, sc)
-    elif kind == EXACT:
-        _j_exact(x, sn, cs, sO, cO, p, out, J, sc)
+        _j_hinge(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
     elif kind == POTENTIAL:
-        _j_potential(x, sn, cs, sO, cO, p, out, J, sc)
+        _j_potential(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
     elif kind == CIRCUIT:
-        _j_circuit(x, sn, cs, sO, cO, p, out, J, sc)
+        _j_circuit(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
+    elif kind == AVERAGED:
+        _j_averaged(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
     else:
-        _j_averaged(x, sn, cs, sO, cO, p, out, J, sc)
+        _j_exact(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
 
 
-@numba.njit(cache=True)
-def _field_at(kind, t, x, p, out, sc, tr):
-    """The vector field at (x, t) with library trigonometry (reference path, DOP853)."""
-    _trig(x, tr[0], tr[1])
-    om = p[P_OMEGA]
-    _field(kind, x, tr[0], tr[1], math.sin(om * t), math.cos(om * t), p, out, sc)
-
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _constraint(kind, x, p, g, H, th):
     """C (G for the hinge, F for the exact model) at x; writes grad C into g, Hess C into H."""
     if kind == HINGE:
@@ -203,16 +185,15 @@ def _constraint(kind, x, p, g, H, th):
     return exact_constraint(x, p, g, H, th)
 
 
-@numba.njit(cache=True)
-def _residual(kind, x, p, sc):
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _residual(kind, x, p, g, H, th):
     """max(|C|, |C_dot|) at state x, C_dot = grad C . theta_dot."""
-    g = sc[1]
-    C = _constraint(kind, x, p, g, sc[2], sc[3])
+    C = _constraint(kind, x, p, g, H, th)
     v = g[0] * x[3] + g[1] * x[4] + g[2] * x[5]
     return max(abs(C), abs(v))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _residual_sc(x, sn, cs):
     """max(|G|, |G_dot|) of the hinge constraint from the sines and cosines of the angles."""
     G = cs[0] + cs[1] + cs[2]
@@ -220,7 +201,7 @@ def _residual_sc(x, sn, cs):
     return max(abs(G), abs(v))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _project_velocity(x, g):
     gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2]
     v = g[0] * x[3] + g[1] * x[4] + g[2] * x[5]
@@ -232,16 +213,14 @@ def _project_velocity(x, g):
         x[5] -= f * g[2]
 
 
-@numba.njit(cache=True)
-def _project_hinge(x, sn, cs, sc):
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _project_hinge(x, sn, cs, g, H):
     """Projection onto G = 0, G_dot = 0 given sn, cs = sin, cos of x[:3] (updated in place).
 
     Newton along grad G = -sin(theta); a correction below SMALL_STEP is second-order exact and the
     sines and cosines are updated by the addition theorem to second order (error < 1e-24). On return
-    sc[1], sc[2] hold grad G and Hess G at the projected angles. Returns the evaluations used.
+    g, H hold grad G and Hess G at the projected angles. Returns the evaluations used.
     """
-    g = sc[1]
-    H = sc[2]
     it = 0
     while True:
         G = cs[0] + cs[1] + cs[2]
@@ -271,12 +250,9 @@ def _project_hinge(x, sn, cs, sc):
     return it
 
 
-@numba.njit(cache=True)
-def _project_exact(x, p, sc):
-    """Projection onto F = 0, F_dot = 0 (Newton along grad F); sc[1], sc[2] end as grad F, Hess F."""
-    g = sc[1]
-    H = sc[2]
-    th = sc[3]
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _project_exact(x, p, g, H, th):
+    """Projection onto F = 0, F_dot = 0 (Newton along grad F); g, H end as grad F, Hess F."""
     it = 0
     while True:
         C = exact_constraint(x, p, g, H, th)
@@ -294,7 +270,7 @@ def _project_exact(x, p, sc):
         x[1] += d1
         x[2] += d2
         if abs(f) * math.sqrt(gg) < SMALL_STEP:
-            # second-order exact: update grad F to first order (error O(d^2) ~ 1e-16 |d|)
+            # second-order exact: update grad F to first order (error O(d^2))
             e0 = g[0] + H[0, 0] * d0 + H[0, 1] * d1 + H[0, 2] * d2
             e1 = g[1] + H[1, 0] * d0 + H[1, 1] * d1 + H[1, 2] * d2
             e2 = g[2] + H[2, 0] * d0 + H[2, 1] * d1 + H[2, 2] * d2
@@ -306,16 +282,16 @@ def _project_exact(x, p, sc):
     return it
 
 
-@numba.njit(cache=True)
-def _project(kind, x, p, sc, tr):
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _project(kind, x, p, sn, cs, g, H, th):
     """Project x in place (library trigonometry); returns the number of constraint evaluations."""
     if kind == HINGE:
-        _trig(x, tr[0], tr[1])
-        return _project_hinge(x, tr[0], tr[1], sc)
-    return _project_exact(x, p, sc)
+        _trig(x, sn, cs)
+        return _project_hinge(x, sn, cs, g, H)
+    return _project_exact(x, p, g, H, th)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _project_tangent(x, g, H, V):
     """Linearised projection applied to the columns of V (n, k) at the projected state x.
 
@@ -338,65 +314,49 @@ def _project_tangent(x, g, H, V):
         V[5, j] -= b * g[2]
 
 
-@numba.njit(cache=True)
-def _carrier(kind, t, dt, p):
-    """sin, cos of Omega t, Omega (t + dt/2), Omega (t + dt) for the circuit (27), else zeros."""
-    if kind != CIRCUIT:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    om = p[P_OMEGA]
-    s0 = math.sin(om * t)
-    c0 = math.cos(om * t)
-    sh, ch = _sincos_small(0.5 * om * dt)
-    s1 = s0 * ch + c0 * sh
-    c1 = c0 * ch - s0 * sh
-    return s0, c0, s1, c1, s1 * ch + c1 * sh, c1 * ch - s1 * sh
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _after_hinge(x, p, mode, tol, sn, cs, g, H, th):
+    """Projection (MODE_PROJECT) or residual bookkeeping after a hinge step; sn, cs hold sin, cos
+    of the new angles. Returns (status, residual)."""
+    if mode == MODE_PROJECT:
+        if _project_hinge(x, sn, cs, g, H) > MAXIT:
+            return DRIFT, _residual(HINGE, x, p, g, H, th)
+        return OK, 0.0
+    res = _residual_sc(x, sn, cs)
+    if not res <= tol and mode == MODE_RAISE:
+        return DRIFT, res
+    return OK, res
 
 
-@numba.njit(cache=True)
-def _rk4_step(kind, t, x, dt, p, ks, xs, sc, tr):
-    """One RK4 step of x in place. On return tr[2], tr[3] hold sin, cos of the new angles (not EXACT)."""
-    n = x.shape[0]
-    k1, k2, k3, k4 = ks[0], ks[1], ks[2], ks[3]
-    sb, cb, sn, cs, d = tr[0], tr[1], tr[2], tr[3], tr[4]
-    trig = kind != EXACT
-    if trig:
-        _trig(x, sb, cb)
-    sO0, cO0, sO1, cO1, sO2, cO2 = _carrier(kind, t, dt, p)
-    h2 = 0.5 * dt
-    _field(kind, x, sb, cb, sO0, cO0, p, k1, sc)
-    for i in range(n):
-        xs[i] = x[i] + h2 * k1[i]
-    if trig:
-        for i in range(3):
-            d[i] = h2 * k1[i]
-        _shift(sb, cb, d, sn, cs)
-    _field(kind, xs, sn, cs, sO1, cO1, p, k2, sc)
-    for i in range(n):
-        xs[i] = x[i] + h2 * k2[i]
-    if trig:
-        for i in range(3):
-            d[i] = h2 * k2[i]
-        _shift(sb, cb, d, sn, cs)
-    _field(kind, xs, sn, cs, sO1, cO1, p, k3, sc)
-    for i in range(n):
-        xs[i] = x[i] + dt * k3[i]
-    if trig:
-        for i in range(3):
-            d[i] = dt * k3[i]
-        _shift(sb, cb, d, sn, cs)
-    _field(kind, xs, sn, cs, sO2, cO2, p, k4, sc)
-    h6 = dt / 6.0
-    for i in range(n):
-        di = h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-        x[i] += di
-        if i < 3:
-            d[i] = di
-    if trig:
-        _shift(sb, cb, d, sn, cs)
-    _wrap(x)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _after_exact(x, p, mode, tol, sn, cs, g, H, th):
+    """As _after_hinge for the exact model."""
+    if mode == MODE_PROJECT:
+        if _project_exact(x, p, g, H, th) > MAXIT:
+            return DRIFT, _residual(EXACT, x, p, g, H, th)
+        return OK, 0.0
+    res = _residual(EXACT, x, p, g, H, th)
+    if not res <= tol and mode == MODE_RAISE:
+        return DRIFT, res
+    return OK, res
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _after_free(x, p, mode, tol, sn, cs, g, H, th):
+    return OK, 0.0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _after(kind, x, p, mode, tol, sn, cs, g, H, th):
+    """Runtime dispatch of the after-step treatment (DOP853)."""
+    if kind == HINGE:
+        return _after_hinge(x, p, mode, tol, sn, cs, g, H, th)
+    if kind == EXACT:
+        return _after_exact(x, p, mode, tol, sn, cs, g, H, th)
+    return OK, 0.0
+
+
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _jv(J, V, K):
     """K = J V for the fields of this package: rows 0..2 of J are [0 I 0] (theta_dot = w or u)."""
     n = V.shape[0]
@@ -407,71 +367,13 @@ def _jv(J, V, K):
         K[2, j] = V[5, j]
     for i in range(3, n):
         for j in range(k):
-            acc = 0.0
+            a = 0.0
             for m in range(n):
-                acc += J[i, m] * V[m, j]
-            K[i, j] = acc
+                a += J[i, m] * V[m, j]
+            K[i, j] = a
 
 
-@numba.njit(cache=True)
-def _rk4_tangent_step(kind, t, x, V, dt, p, ks, Ks, xs, Vs, J, sc, tr):
-    """One RK4 step of the state and of the variational equations (the exact Jacobian of the step)."""
-    n = x.shape[0]
-    k = V.shape[1]
-    k1, k2, k3, k4 = ks[0], ks[1], ks[2], ks[3]
-    K1, K2, K3, K4 = Ks[0], Ks[1], Ks[2], Ks[3]
-    sb, cb, sn, cs, d = tr[0], tr[1], tr[2], tr[3], tr[4]
-    trig = kind != EXACT
-    if trig:
-        _trig(x, sb, cb)
-    sO0, cO0, sO1, cO1, sO2, cO2 = _carrier(kind, t, dt, p)
-    h2 = 0.5 * dt
-    _field_jac(kind, x, sb, cb, sO0, cO0, p, k1, J, sc)
-    _jv(J, V, K1)
-    for i in range(n):
-        xs[i] = x[i] + h2 * k1[i]
-        for j in range(k):
-            Vs[i, j] = V[i, j] + h2 * K1[i, j]
-    if trig:
-        for i in range(3):
-            d[i] = h2 * k1[i]
-        _shift(sb, cb, d, sn, cs)
-    _field_jac(kind, xs, sn, cs, sO1, cO1, p, k2, J, sc)
-    _jv(J, Vs, K2)
-    for i in range(n):
-        xs[i] = x[i] + h2 * k2[i]
-        for j in range(k):
-            Vs[i, j] = V[i, j] + h2 * K2[i, j]
-    if trig:
-        for i in range(3):
-            d[i] = h2 * k2[i]
-        _shift(sb, cb, d, sn, cs)
-    _field_jac(kind, xs, sn, cs, sO1, cO1, p, k3, J, sc)
-    _jv(J, Vs, K3)
-    for i in range(n):
-        xs[i] = x[i] + dt * k3[i]
-        for j in range(k):
-            Vs[i, j] = V[i, j] + dt * K3[i, j]
-    if trig:
-        for i in range(3):
-            d[i] = dt * k3[i]
-        _shift(sb, cb, d, sn, cs)
-    _field_jac(kind, xs, sn, cs, sO2, cO2, p, k4, J, sc)
-    _jv(J, Vs, K4)
-    h6 = dt / 6.0
-    for i in range(n):
-        di = h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-        x[i] += di
-        if i < 3:
-            d[i] = di
-        for j in range(k):
-            V[i, j] += h6 * (K1[i, j] + 2.0 * (K2[i, j] + K3[i, j]) + K4[i, j])
-    if trig:
-        _shift(sb, cb, d, sn, cs)
-    _wrap(x)
-
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
 def _finite(x):
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
@@ -479,178 +381,284 @@ def _finite(x):
     return True
 
 
-@numba.njit(cache=True)
-def _after_hinge(x, p, mode, tol, sc, tr):
-    """Projection (MODE_PROJECT) or residual bookkeeping after a hinge step; tr[2], tr[3] hold
-    sin, cos of the new angles. Returns (status, residual)."""
-    if mode == MODE_PROJECT:
-        if _project_hinge(x, tr[2], tr[3], sc) > MAXIT:
-            return DRIFT, _residual(HINGE, x, p, sc)
-        return OK, 0.0
-    res = _residual_sc(x, tr[2], tr[3])
-    if not res <= tol and mode == MODE_RAISE:
-        return DRIFT, res
-    return OK, res
+def _make_rk4(kind, field, field_jac, after):
+    """The RK4 loops specialised for one system (field, Jacobian and after-step as compile-time
+    constants, so no dispatch and no extra call levels inside the loops)."""
+    trig = kind != EXACT
+    circuit = kind == CIRCUIT
 
+    @numba.njit(inline=INLINE, error_model="numpy")
+    def carrier(t, dt, p):
+        if not circuit:
+            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        om = p[P_OMEGA]
+        s0 = math.sin(om * t)
+        c0 = math.cos(om * t)
+        sh, ch = _sincos_small(0.5 * om * dt)
+        s1 = s0 * ch + c0 * sh
+        c1 = c0 * ch - s0 * sh
+        return s0, c0, s1, c1, s1 * ch + c1 * sh, c1 * ch - s1 * sh
 
-@numba.njit(cache=True)
-def _after_exact(x, p, mode, tol, sc, tr):
-    """As _after_hinge for the exact model."""
-    if mode == MODE_PROJECT:
-        if _project_exact(x, p, sc) > MAXIT:
-            return DRIFT, _residual(EXACT, x, p, sc)
-        return OK, 0.0
-    res = _residual(EXACT, x, p, sc)
-    if not res <= tol and mode == MODE_RAISE:
-        return DRIFT, res
-    return OK, res
+    @numba.njit(inline=INLINE, error_model="numpy")
+    def step(t, x, dt, p, f, acc, xs, sb, cb, sn, cs, d, g, H, th):
+        """One RK4 step of x in place; on return sn, cs hold sin, cos of the new angles."""
+        n = x.shape[0]
+        if trig:
+            _trig(x, sb, cb)
+        sO0, cO0, sO1, cO1, sO2, cO2 = carrier(t, dt, p)
+        field(x, sb, cb, sO0, cO0, p, f, g, H, th)
+        for i in range(n):
+            acc[i] = f[i]
+        for st in range(1, 4):
+            a = dt if st == 3 else 0.5 * dt
+            for i in range(n):
+                xs[i] = x[i] + a * f[i]
+            if trig:
+                for i in range(3):
+                    d[i] = a * f[i]
+                _shift(sb, cb, d, sn, cs)
+            if st == 3:
+                field(xs, sn, cs, sO2, cO2, p, f, g, H, th)
+                for i in range(n):
+                    acc[i] += f[i]
+            else:
+                field(xs, sn, cs, sO1, cO1, p, f, g, H, th)
+                for i in range(n):
+                    acc[i] += 2.0 * f[i]
+        h6 = dt / 6.0
+        for i in range(n):
+            di = h6 * acc[i]
+            x[i] += di
+            if i < 3:
+                d[i] = di
+        if trig:
+            _shift(sb, cb, d, sn, cs)
+        _wrap(x)
 
+    @numba.njit(inline=INLINE, error_model="numpy")
+    def tangent_step(t, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs, d, D, g, H, th, g2,
+                     H2):
+        """One RK4 step of the state and of the variational equations (the step's exact Jacobian)."""
+        n = x.shape[0]
+        k = V.shape[1]
+        if trig:
+            _trig(x, sb, cb)
+        sO0, cO0, sO1, cO1, sO2, cO2 = carrier(t, dt, p)
+        field_jac(x, sb, cb, sO0, cO0, p, f, J, D, g, H, th, g2, H2)
+        _jv(J, V, KV)
+        for i in range(n):
+            acc[i] = f[i]
+            for j in range(k):
+                accV[i, j] = KV[i, j]
+        for st in range(1, 4):
+            a = dt if st == 3 else 0.5 * dt
+            for i in range(n):
+                xs[i] = x[i] + a * f[i]
+                for j in range(k):
+                    Vs[i, j] = V[i, j] + a * KV[i, j]
+            if trig:
+                for i in range(3):
+                    d[i] = a * f[i]
+                _shift(sb, cb, d, sn, cs)
+            w = 1.0 if st == 3 else 2.0
+            if st == 3:
+                field_jac(xs, sn, cs, sO2, cO2, p, f, J, D, g, H, th, g2, H2)
+            else:
+                field_jac(xs, sn, cs, sO1, cO1, p, f, J, D, g, H, th, g2, H2)
+            _jv(J, Vs, KV)
+            for i in range(n):
+                acc[i] += w * f[i]
+                for j in range(k):
+                    accV[i, j] += w * KV[i, j]
+        h6 = dt / 6.0
+        for i in range(n):
+            di = h6 * acc[i]
+            x[i] += di
+            if i < 3:
+                d[i] = di
+            for j in range(k):
+                V[i, j] += h6 * accV[i, j]
+        if trig:
+            _shift(sb, cb, d, sn, cs)
+        _wrap(x)
 
-@numba.njit(cache=True)
-def _after(kind, x, p, mode, tol, sc, tr):
-    if kind == HINGE:
-        return _after_hinge(x, p, mode, tol, sc, tr)
-    if kind == EXACT:
-        return _after_exact(x, p, mode, tol, sc, tr)
-    return OK, 0.0
-
-
-@numba.njit(cache=True)
-def _advance(kind, x0, t0, dt, nsteps, p, mode, tol):
-    """nsteps RK4 steps from x0 at t0. Returns (x, status, max residual, steps done)."""
-    n = x0.shape[0]
-    x = x0.copy()
-    ks = np.empty((4, n))
-    xs = np.empty(n)
-    sc = _scratch()
-    tr = _trig_scratch()
-    maxres = 0.0
-    for s in range(nsteps):
-        _rk4_step(kind, t0 + s * dt, x, dt, p, ks, xs, sc, tr)
-        st, res = _after(kind, x, p, mode, tol, sc, tr)
-        maxres = max(maxres, res)
-        if st != OK:
-            return x, st, maxres, s + 1
-    if not _finite(x):
-        return x, NONFINITE, maxres, nsteps
-    return x, OK, maxres, nsteps
-
-
-@numba.njit(cache=True)
-def _trajectory(kind, x0, t0, dt, nsamples, every, p, mode, tol):
-    """States after every `every` steps, nsamples of them: (X (nsamples, n), status, maxres, rows)."""
-    n = x0.shape[0]
-    x = x0.copy()
-    X = np.empty((nsamples, n))
-    ks = np.empty((4, n))
-    xs = np.empty(n)
-    sc = _scratch()
-    tr = _trig_scratch()
-    maxres = 0.0
-    for m in range(nsamples):
-        base = m * every
-        for s in range(every):
-            _rk4_step(kind, t0 + (base + s) * dt, x, dt, p, ks, xs, sc, tr)
-            st, res = _after(kind, x, p, mode, tol, sc, tr)
+    @numba.njit(error_model="numpy")
+    def advance(x0, t0, dt, nsteps, p, mode, tol):
+        n = x0.shape[0]
+        x = x0.copy()
+        f = np.empty(n)
+        acc = np.empty(n)
+        xs = np.empty(n)
+        sb, cb, sn, cs, d = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+        g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
+        maxres = 0.0
+        for s in range(nsteps):
+            step(t0 + s * dt, x, dt, p, f, acc, xs, sb, cb, sn, cs, d, g, H, th)
+            st, res = after(x, p, mode, tol, sn, cs, g, H, th)
             maxres = max(maxres, res)
             if st != OK:
-                X[m] = x
-                return X, st, maxres, m + 1
-        X[m] = x
+                return x, st, maxres, s + 1
         if not _finite(x):
-            return X, NONFINITE, maxres, m + 1
-    return X, OK, maxres, nsamples
+            return x, NONFINITE, maxres, nsteps
+        return x, OK, maxres, nsteps
 
+    @numba.njit(error_model="numpy")
+    def trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
+        n = x0.shape[0]
+        x = x0.copy()
+        X = np.empty((nsamples, n))
+        f = np.empty(n)
+        acc = np.empty(n)
+        xs = np.empty(n)
+        sb, cb, sn, cs, d = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+        g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
+        maxres = 0.0
+        for m in range(nsamples):
+            base = m * every
+            for s in range(every):
+                step(t0 + (base + s) * dt, x, dt, p, f, acc, xs, sb, cb, sn, cs, d, g, H, th)
+                st, res = after(x, p, mode, tol, sn, cs, g, H, th)
+                maxres = max(maxres, res)
+                if st != OK:
+                    X[m] = x
+                    return X, st, maxres, m + 1
+            X[m] = x
+            if not _finite(x):
+                return X, NONFINITE, maxres, m + 1
+        return X, OK, maxres, nsamples
 
-@numba.njit(cache=True)
-def _advance_tangent(kind, x0, t0, dt, nsteps, V0, p, mode, tol):
-    """nsteps RK4 steps of state and tangent vectors V0 (n, k). Returns (x, V, status, maxres, done).
-
-    The tangent update is the exact Jacobian of the RK4 step; in MODE_PROJECT it is followed by the
-    linearised projection (and V0 is first mapped by the linearised projection at x0).
-    """
-    n = x0.shape[0]
-    k = V0.shape[1]
-    x = x0.copy()
-    V = V0.copy()
-    ks = np.empty((4, n))
-    Ks = np.empty((4, n, k))
-    xs = np.empty(n)
-    Vs = np.empty((n, k))
-    J = np.zeros((n, n))
-    sc = _scratch()
-    tr = _trig_scratch()
-    maxres = 0.0
-    if mode == MODE_PROJECT:
-        _project(kind, x, p, sc, tr)
-        _project_tangent(x, sc[1], sc[2], V)
-    for s in range(nsteps):
-        _rk4_tangent_step(kind, t0 + s * dt, x, V, dt, p, ks, Ks, xs, Vs, J, sc, tr)
-        st, res = _after(kind, x, p, mode, tol, sc, tr)
-        maxres = max(maxres, res)
-        if st != OK:
-            return x, V, st, maxres, s + 1
+    @numba.njit(error_model="numpy")
+    def advance_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
+        n = x0.shape[0]
+        k = V0.shape[1]
+        x = x0.copy()
+        V = V0.copy()
+        f = np.empty(n)
+        acc = np.empty(n)
+        xs = np.empty(n)
+        KV = np.empty((n, k))
+        accV = np.empty((n, k))
+        Vs = np.empty((n, k))
+        J = np.zeros((n, n))
+        sb, cb, sn, cs, d = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+        D, g, H, th, g2, H2 = (np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
+                               np.empty(3), np.empty((3, 3)))
+        maxres = 0.0
         if mode == MODE_PROJECT:
-            _project_tangent(x, sc[1], sc[2], V)
-    if not (_finite(x) and _finite(V.ravel())):
-        return x, V, NONFINITE, maxres, nsteps
-    return x, V, OK, maxres, nsteps
+            _project(kind, x, p, sn, cs, g, H, th)
+            _project_tangent(x, g, H, V)
+        for s in range(nsteps):
+            tangent_step(t0 + s * dt, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs, d, D,
+                         g, H, th, g2, H2)
+            st, res = after(x, p, mode, tol, sn, cs, g, H, th)
+            maxres = max(maxres, res)
+            if st != OK:
+                return x, V, st, maxres, s + 1
+            if mode == MODE_PROJECT:
+                _project_tangent(x, g, H, V)
+        if not (_finite(x) and _finite(V.ravel())):
+            return x, V, NONFINITE, maxres, nsteps
+        return x, V, OK, maxres, nsteps
+
+    return advance, trajectory, advance_tangent
 
 
-@numba.njit(cache=True)
+_RK4_HINGE = _make_rk4(HINGE, _f_hinge, _j_hinge, _after_hinge)
+_RK4_EXACT = _make_rk4(EXACT, _f_exact, _j_exact, _after_exact)
+_RK4_POTENTIAL = _make_rk4(POTENTIAL, _f_potential, _j_potential, _after_free)
+_RK4_CIRCUIT = _make_rk4(CIRCUIT, _f_circuit, _j_circuit, _after_free)
+_RK4_AVERAGED = _make_rk4(AVERAGED, _f_averaged, _j_averaged, _after_free)
+_ADV_H, _TRAJ_H, _TAN_H = _RK4_HINGE
+_ADV_E, _TRAJ_E, _TAN_E = _RK4_EXACT
+_ADV_P, _TRAJ_P, _TAN_P = _RK4_POTENTIAL
+_ADV_C, _TRAJ_C, _TAN_C = _RK4_CIRCUIT
+_ADV_A, _TRAJ_A, _TAN_A = _RK4_AVERAGED
+
+
+@numba.njit(cache=True, error_model="numpy")
 def rk4_advance(kind, x0, t0, dt, nsteps, p, mode, tol):
     """nsteps RK4 steps from x0 (n,) at t0. Returns (x, status, max residual, steps done)."""
-    numba.literally(kind)
-    return _advance(kind, x0, t0, dt, nsteps, p, mode, tol)
+    if kind == HINGE:
+        return _ADV_H(x0, t0, dt, nsteps, p, mode, tol)
+    if kind == EXACT:
+        return _ADV_E(x0, t0, dt, nsteps, p, mode, tol)
+    if kind == POTENTIAL:
+        return _ADV_P(x0, t0, dt, nsteps, p, mode, tol)
+    if kind == CIRCUIT:
+        return _ADV_C(x0, t0, dt, nsteps, p, mode, tol)
+    return _ADV_A(x0, t0, dt, nsteps, p, mode, tol)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def rk4_trajectory(kind, x0, t0, dt, nsamples, every, p, mode, tol):
     """States after every `every` steps, nsamples of them: (X (nsamples, n), status, maxres, rows)."""
-    numba.literally(kind)
-    return _trajectory(kind, x0, t0, dt, nsamples, every, p, mode, tol)
+    if kind == HINGE:
+        return _TRAJ_H(x0, t0, dt, nsamples, every, p, mode, tol)
+    if kind == EXACT:
+        return _TRAJ_E(x0, t0, dt, nsamples, every, p, mode, tol)
+    if kind == POTENTIAL:
+        return _TRAJ_P(x0, t0, dt, nsamples, every, p, mode, tol)
+    if kind == CIRCUIT:
+        return _TRAJ_C(x0, t0, dt, nsamples, every, p, mode, tol)
+    return _TRAJ_A(x0, t0, dt, nsamples, every, p, mode, tol)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def rk4_advance_tangent(kind, x0, t0, dt, nsteps, V0, p, mode, tol):
     """nsteps RK4 steps of state and tangent vectors V0 (n, k). Returns (x, V, status, maxres, done).
 
     The tangent update is the exact Jacobian of the RK4 step; in MODE_PROJECT it is followed by the
     linearised projection (and V0 is first mapped by the linearised projection at x0).
     """
-    numba.literally(kind)
-    return _advance_tangent(kind, x0, t0, dt, nsteps, V0, p, mode, tol)
+    if kind == HINGE:
+        return _TAN_H(x0, t0, dt, nsteps, V0, p, mode, tol)
+    if kind == EXACT:
+        return _TAN_E(x0, t0, dt, nsteps, V0, p, mode, tol)
+    if kind == POTENTIAL:
+        return _TAN_P(x0, t0, dt, nsteps, V0, p, mode, tol)
+    if kind == CIRCUIT:
+        return _TAN_C(x0, t0, dt, nsteps, V0, p, mode, tol)
+    return _TAN_A(x0, t0, dt, nsteps, V0, p, mode, tol)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+def _field_lib(kind, t, x, p, out, sn, cs, g, H, th):
+    """The vector field at (x, t) with library trigonometry (reference path, DOP853)."""
+    _trig(x, sn, cs)
+    om = p[P_OMEGA]
+    _field(kind, x, sn, cs, math.sin(om * t), math.cos(om * t), p, out, g, H, th)
+
+
+@numba.njit(cache=True, error_model="numpy")
 def field_and_jacobian(kind, t, x, p):
     """(f (n,), J (n, n)) of the vector field at (x, t) (library trigonometry)."""
     n = x.shape[0]
     f = np.empty(n)
     J = np.zeros((n, n))
-    sn = np.empty(3)
-    cs = np.empty(3)
+    sn, cs = np.empty(3), np.empty(3)
+    D, g, H, th, g2, H2 = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), \
+        np.empty((3, 3))
     _trig(x, sn, cs)
     om = p[P_OMEGA]
-    _field_jac(kind, x, sn, cs, math.sin(om * t), math.cos(om * t), p, f, J, _scratch())
+    _field_jac(kind, x, sn, cs, math.sin(om * t), math.cos(om * t), p, f, J, D, g, H, th, g2, H2)
     return f, J
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def field_values(kind, t, X, p):
     """Vector field at each row of X (m, n) (times t (m,)): (m, n)."""
     m, n = X.shape
     out = np.empty((m, n))
     f = np.empty(n)
-    sc = _scratch()
-    tr = _trig_scratch()
+    sn, cs = np.empty(3), np.empty(3)
+    g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
     for i in range(m):
-        _field_at(kind, t[i], X[i], p, f, sc, tr)
+        _field_lib(kind, t[i], X[i], p, f, sn, cs, g, H, th)
         out[i] = f
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def constraint_values(kind, X, p):
     """(C, C_dot, grad C (m, 3), Hess C (m, 3, 3), Lambda) at each row of X (m, 6)."""
     m = X.shape[0]
@@ -659,39 +667,35 @@ def constraint_values(kind, X, p):
     G = np.empty((m, 3))
     HH = np.empty((m, 3, 3))
     lam = np.empty(m)
-    sc = _scratch()
+    g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
     for i in range(m):
         x = X[i].copy()
-        C[i] = _constraint(kind, x, p, sc[1], sc[2], sc[3])
-        Cd[i] = sc[1][0] * x[3] + sc[1][1] * x[4] + sc[1][2] * x[5]
-        G[i] = sc[1]
-        HH[i] = sc[2]
+        C[i] = _constraint(kind, x, p, g, H, th)
+        Cd[i] = g[0] * x[3] + g[1] * x[4] + g[2] * x[5]
+        G[i] = g
+        HH[i] = H
         if kind == HINGE:
             lam[i] = schwarz_multiplier(x, p)
         else:
-            lam[i] = exact_multiplier(x, p, sc[1], sc[2], sc[3])
+            lam[i] = exact_multiplier(x, p, g, H, th)
     return C, Cd, G, HH, lam
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def project_state(kind, x0, p):
     """(projected copy of x0, number of constraint evaluations; > MAXIT means no convergence)."""
     x = x0.copy()
-    it = _project(kind, x, p, _scratch(), _trig_scratch())
+    sn, cs = np.empty(3), np.empty(3)
+    g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
+    it = _project(kind, x, p, sn, cs, g, H, th)
     return x, it
 
 
 # --------------------------------------------------------------------------- adaptive DOP853
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def dop853_solve(kind, x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
-    numba.literally(kind)
-    return _dop853(kind, x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5)
-
-
-@numba.njit(cache=True)
-def _dop853(kind, x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
     """Adaptive Dormand-Prince 8(5,3) (scipy's coefficients and error norm) with projection.
 
     Returns states at the times t_out (increasing, >= t0) as (X (m, n), status, maxres,
@@ -706,14 +710,14 @@ def _dop853(kind, x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, 
     y = x0.copy()
     yn = np.empty(n)
     ys = np.empty(n)
-    sc = _scratch()
-    tr = _trig_scratch()
+    sn, cs = np.empty(3), np.empty(3)
+    g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
     t = t0
     hp = h0
     acc = 0
     rej = 0
     maxres = 0.0
-    _field_at(kind, t, y, p, K[0], sc, tr)
+    _field_lib(kind, t, y, p, K[0], sn, cs, g, H, th)
     row = 0
     while row < m and t_out[row] <= t:
         X[row] = y
@@ -733,13 +737,13 @@ def _dop853(kind, x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, 
                 for j in range(s):
                     a += A[s, j] * K[j, i]
                 ys[i] = y[i] + h * a
-            _field_at(kind, t + C[s] * h, ys, p, K[s], sc, tr)
+            _field_lib(kind, t + C[s] * h, ys, p, K[s], sn, cs, g, H, th)
         for i in range(n):
             a = 0.0
             for j in range(ns):
                 a += B[j] * K[j, i]
             yn[i] = y[i] + h * a
-        _field_at(kind, t + h, yn, p, K[ns], sc, tr)
+        _field_lib(kind, t + h, yn, p, K[ns], sn, cs, g, H, th)
         e5 = 0.0
         e3 = 0.0
         for i in range(n):
@@ -762,12 +766,12 @@ def _dop853(kind, x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, 
             for i in range(n):
                 y[i] = yn[i]
             _wrap(y)
-            _trig(y, tr[2], tr[3])
-            st, res = _after(kind, y, p, mode, tol, sc, tr)
+            _trig(y, sn, cs)
+            st, res = _after(kind, y, p, mode, tol, sn, cs, g, H, th)
             maxres = max(maxres, res)
             if st != OK:
                 return X, st, maxres, acc, rej, row
-            _field_at(kind, t, y, p, K[0], sc, tr)
+            _field_lib(kind, t, y, p, K[0], sn, cs, g, H, th)
             fac = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
             hn = h * fac
             if hit and fac >= 1.0:

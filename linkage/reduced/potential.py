@@ -11,7 +11,7 @@ from linkage.reduced.torque import torque, torque_jac
 # (The printed (21) has -G sin(theta_i), which pushes the motion away from G = 0; erratum 5.)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def potential_field(x, sn, cs, p, out):
     """Vector field of (21), corrected, into out (6,); sn, cs (3,) = sin, cos of x[:3]."""
     s0, s1, s2 = sn[0], sn[1], sn[2]
@@ -25,7 +25,7 @@ def potential_field(x, sn, cs, p, out):
     out[5] = m2 + G * s2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def potential_field_jac(x, sn, cs, p, out, J, D):
     """Field into out (6,) and analytic Jacobian into J (6, 6); sn, cs = sin, cos of x[:3]; D scratch."""
     law = int(p[P_LAW])

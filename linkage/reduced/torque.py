@@ -9,7 +9,7 @@ LAWS = {"none": 0, "energy": 1, "self": 2}
 NONE, ENERGY, SELF = 0, 1, 2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def torque(law, mu, nu, w0, w1, w2):
     """Torques (M1, M2, M3) (unit disk inertia: rad / time^2) at angular velocities w (rad / time).
 
@@ -23,7 +23,7 @@ def torque(law, mu, nu, w0, w1, w2):
     return 0.0, 0.0, 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def torque_jac(law, mu, nu, w, D):
     """Write dM_i/dw_k into D (3, 3) at velocities w (3,)."""
     for i in range(3):

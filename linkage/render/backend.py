@@ -43,6 +43,29 @@ class BackendError(RuntimeError):
     """No off-screen OpenGL backend works on this machine."""
 
 
+_prefetched: dict[str, subprocess.Popen] = {}
+
+
+def _probe_cmd(name: str) -> tuple[list[str], dict[str, str]]:
+    env = dict(os.environ, MUJOCO_GL=name)
+    env.pop("PYOPENGL_PLATFORM", None)
+    if _PYOPENGL_PLATFORM[name]:
+        env["PYOPENGL_PLATFORM"] = _PYOPENGL_PLATFORM[name]
+    return [sys.executable, "-c", _PROBE, name], env
+
+
+def prefetch(name: str | None = None) -> None:
+    """Start the probe of backend ``name`` (default: the first one :func:`select_backend` tries)
+    in the background, so that it overlaps other start-up work; :func:`probe` collects it."""
+    want = (name or os.environ.get("MUJOCO_GL", "") or AUTO_ORDER[0]).strip().lower()
+    if want not in SUPPORTED or want in _prefetched or want in _chosen \
+            or os.environ.get("LINKAGE_GL_PROBED") == want:
+        return
+    cmd, env = _probe_cmd(want)
+    _prefetched[want] = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                         text=True)
+
+
 def probe(name: str, timeout: float = 60.0) -> tuple[bool, str]:
     """Try backend ``name`` in a subprocess; return ``(works, renderer-or-error text)``.
 
@@ -51,19 +74,20 @@ def probe(name: str, timeout: float = 60.0) -> tuple[bool, str]:
     """
     if name not in SUPPORTED:
         raise ValueError(f"backend must be one of {', '.join(SUPPORTED)}, got {name!r}")
-    env = dict(os.environ, MUJOCO_GL=name)
-    env.pop("PYOPENGL_PLATFORM", None)
-    if _PYOPENGL_PLATFORM[name]:
-        env["PYOPENGL_PLATFORM"] = _PYOPENGL_PLATFORM[name]
+    proc = _prefetched.pop(name, None)
+    if proc is None:
+        cmd, env = _probe_cmd(name)
+        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        res = subprocess.run([sys.executable, "-c", _PROBE, name], env=env, capture_output=True,
-                             text=True, timeout=timeout)
+        out, err = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
         return False, f"{name}: probe timed out after {timeout:.0f} s"
-    if res.returncode == 0:
-        return True, res.stdout.strip()
-    lines = [ln for ln in (res.stderr or "").strip().splitlines() if ln.strip()]
-    return False, f"{name}: {lines[-1] if lines else f'exit status {res.returncode}'}"
+    if proc.returncode == 0:
+        return True, out.strip()
+    lines = [ln for ln in (err or "").strip().splitlines() if ln.strip()]
+    return False, f"{name}: {lines[-1] if lines else f'exit status {proc.returncode}'}"
 
 
 def select_backend(prefer: str | None = None) -> str:
@@ -133,3 +157,21 @@ def renderer_string() -> str:
     from OpenGL import GL
 
     return f"{GL.glGetString(GL.GL_RENDERER).decode()} | {GL.glGetString(GL.GL_VERSION).decode()}"
+
+
+def install(prefer: str | None = None) -> str:
+    """:func:`select_backend`, and make ``mujoco.Renderer`` use it even if ``mujoco`` was imported
+    before ``MUJOCO_GL`` was set (its GL context class is bound at import time); returns the name."""
+    name = select_backend(prefer)
+    if "mujoco" in sys.modules:
+        import importlib
+
+        cls = gl_context_class(name)
+        for mod in ("mujoco.rendering.classic.gl_context", "mujoco.gl_context"):
+            try:
+                m = importlib.import_module(mod)
+            except ImportError:  # pragma: no cover - other mujoco layouts
+                continue
+            if getattr(m, "GLContext", None) is not cls:
+                m.GLContext = cls
+    return name

@@ -31,7 +31,7 @@ def font(size: int):
 
 
 def _rgb255(c: Sequence[float]) -> tuple[int, int, int]:
-    return tuple(int(round(255 * v)) for v in c[:3])  # type: ignore[return-value]
+    return tuple(round(255 * v) for v in c[:3])  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -52,7 +52,7 @@ class Layout:
     def panel_w(self) -> int:
         if not self.panel:
             return 0
-        w = int(round(0.4 * self.width))
+        w = round(0.4 * self.width)
         w = max(min(w, self.height, self.width // 2), 2)
         return w - (w % 2)
 
@@ -62,11 +62,11 @@ class Layout:
 
     @property
     def line_h(self) -> int:
-        return max(10, int(round(self.height / 26)))
+        return max(10, round(self.height / 26))
 
     @property
     def text_h(self) -> int:
-        return int(round(self.line_h * 1.25 * 7.6))
+        return round(self.line_h * 1.25 * 7.6)
 
     @property
     def schwarz(self) -> int:
@@ -93,7 +93,7 @@ def draw_text(img, lines: list[tuple[str, tuple]], x: int, y: int, line_h: int, 
     from PIL import Image, ImageDraw
 
     f = font(line_h)
-    step = int(round(line_h * 1.25))
+    step = round(line_h * 1.25)
     if box:
         w = max(int(f.getlength(s)) for s, _ in lines) + line_h
         h = step * len(lines) + line_h // 2
@@ -148,9 +148,12 @@ class SchwarzPanel:
         self.size = int(size)
         self.t0, self.t1 = float(t_start), float(max(t_end, t_start + 1e-9))
         self._bg, self._M, self._trans = self._background(elev, azim)
+        from matplotlib import colormaps
         from PIL import Image
 
         self._img = Image.fromarray(self._bg)
+        #: time -> colour of the trajectory (plasma, without its darkest end)
+        self._lut = [_rgb255(c) for c in colormaps["plasma"](np.linspace(0.15, 1.0, 256))]
         self._last: np.ndarray | None = None
         self._last_t = self.t0
         self.npoints = 0
@@ -176,7 +179,7 @@ class SchwarzPanel:
         ax.set_box_aspect((1, 1, 1), zoom=0.82)
         ticks = (-math.pi, 0.0, math.pi)
         fs = max(6, s // 36)
-        for axis, lab in ((ax.xaxis, "θ1"), (ax.yaxis, "θ2"), (ax.zaxis, "θ3")):
+        for axis, _lab in ((ax.xaxis, "θ1"), (ax.yaxis, "θ2"), (ax.zaxis, "θ3")):
             axis.set_ticks(ticks)
             axis.set_ticklabels(["-π", "0", "π"], fontsize=fs, color="0.75")
             axis.set_pane_color((1, 1, 1, 0.03))
@@ -206,7 +209,6 @@ class SchwarzPanel:
     def add(self, theta: np.ndarray, t: np.ndarray) -> None:
         """Append trajectory points theta (m, 3) (radians, any branch) at times t (m,)."""
         from PIL import ImageDraw
-        from matplotlib import colormaps
 
         th = wrap_angles(np.atleast_2d(theta))
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -219,15 +221,14 @@ class SchwarzPanel:
             t = np.concatenate([[self._last_t], t])
         px = self.project(th)
         jump = np.any(np.abs(np.diff(th, axis=0)) > math.pi, axis=1)
-        cmap = colormaps["plasma"]
         frac = np.clip((t - self.t0) / (self.t1 - self.t0), 0.0, 1.0)
+        idx = np.round(frac * (len(self._lut) - 1)).astype(int)
         d = ImageDraw.Draw(self._img)
         width = max(1, self.size // 160)
         for i in range(len(px) - 1):
             if jump[i]:
                 continue
-            col = _rgb255(cmap(0.15 + 0.85 * frac[i + 1]))
-            d.line([tuple(px[i]), tuple(px[i + 1])], fill=col, width=width)
+            d.line([tuple(px[i]), tuple(px[i + 1])], fill=self._lut[idx[i + 1]], width=width)
         self._last = th[-1:].copy()
         self._last_t = float(t[-1])
         self.npoints += th.shape[0] - (1 if self.npoints else 0)
@@ -245,13 +246,47 @@ class SchwarzPanel:
 
 
 class Overlay:
-    """Composes the final frame: 3-D view + text (+ Schwarz panel) for one :class:`Layout`."""
+    """Composes the final frame: 3-D view + text (+ Schwarz panel) for one :class:`Layout`.
+
+    The side panel's static parts (header, labels, the surface) are drawn once; per frame only
+    the numbers and the new trajectory segments are drawn.
+    """
+
+    LABELS = ("t =", "W =", "θ̇1 =", "θ̇2 =", "θ̇3 =")
 
     def __init__(self, layout: Layout, header: str = "", t_start: float = 0.0, t_end: float = 1.0):
         self.layout = layout
         self.header = header
         self.schwarz = (SchwarzPanel(layout.schwarz, t_start, t_end)
                         if layout.panel and layout.schwarz else None)
+        self._colours = [TEXT_FG, TEXT_FG] + [_rgb255(c) for c in DISK_COLOURS]
+        if layout.panel:
+            self._static_panel()
+
+    def _static_panel(self) -> None:
+        from PIL import Image, ImageDraw
+
+        L = self.layout
+        img = Image.new("RGB", (L.panel_w, L.height), PANEL_BG)
+        d = ImageDraw.Draw(img)
+        f = font(L.line_h)
+        step = round(L.line_h * 1.25)
+        x0 = y0 = L.line_h // 2
+        head = self.header.splitlines()
+        for i, h in enumerate(head):
+            d.text((x0, y0 + i * step), h, fill=TEXT_DIM, font=f)
+        for j, (lab, col) in enumerate(zip(self.LABELS, self._colours)):
+            d.text((x0, y0 + (len(head) + j) * step), lab, fill=col, font=f)
+        vx = x0 + int(max(f.getlength(lab) for lab in self.LABELS)) + L.line_h // 3
+        top = y0 + len(head) * step
+        self._vbox = (vx, top, L.panel_w, min(L.height, top + len(self.LABELS) * step + L.line_h // 2))
+        self._step = step
+        self._panel = np.asarray(img).copy()
+
+    @staticmethod
+    def values(t: float, W: float, theta_dot: Sequence[float]) -> list[str]:
+        """The readouts as text: time, W and θ̇1..3 (model units)."""
+        return [f"{t:.2f}", f"{W:.5f}"] + [f"{v:+.4f}" for v in theta_dot[:3]]
 
     def compose(self, view: np.ndarray, t: float, W: float, theta_dot: Sequence[float],
                 theta_new: np.ndarray | None = None, t_new: np.ndarray | None = None) -> np.ndarray:
@@ -259,27 +294,31 @@ class Overlay:
 
         ``theta_new`` (m, 3) / ``t_new`` (m,): trajectory points since the previous frame.
         """
-        from PIL import Image
+        from PIL import Image, ImageDraw
 
         L = self.layout
         if view.shape != (L.height, L.view_w, 3):
             raise ValueError(f"view must be ({L.height}, {L.view_w}, 3), got {view.shape}")
         if self.schwarz is not None and theta_new is not None and t_new is not None:
             self.schwarz.add(theta_new, t_new)
-        lines = text_lines(t, W, theta_dot, self.header)
         if not L.panel:
             img = Image.fromarray(view)
-            draw_text(img, lines, L.line_h, L.line_h // 2, L.line_h, box=True)
+            draw_text(img, text_lines(t, W, theta_dot, self.header), L.line_h, L.line_h // 2,
+                      L.line_h, box=True)
             return np.asarray(img)
         frame = np.empty((L.height, L.width, 3), np.uint8)
         frame[:, : L.view_w] = view
-        frame[:, L.view_w:] = PANEL_BG
+        frame[:, L.view_w:] = self._panel
         if self.schwarz is not None:
             s = L.schwarz
             y0 = L.height - s
             x0 = L.view_w + (L.panel_w - s) // 2
             frame[y0:y0 + s, x0:x0 + s] = self.schwarz.image()
-        panel = Image.fromarray(frame[:, L.view_w:, :])
-        draw_text(panel, lines, L.line_h // 2, L.line_h // 2, L.line_h, box=False)
-        frame[:, L.view_w:] = np.asarray(panel)
+        x0, y0, x1, y1 = self._vbox
+        box = Image.fromarray(self._panel[y0:y1, x0:x1])
+        d = ImageDraw.Draw(box)
+        f = font(L.line_h)
+        for j, (txt, col) in enumerate(zip(self.values(t, W, theta_dot), self._colours)):
+            d.text((0, j * self._step), txt, fill=col, font=f)
+        frame[y0:y1, L.view_w + x0:L.view_w + x1] = np.asarray(box)
         return frame

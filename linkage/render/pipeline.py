@@ -78,7 +78,7 @@ class VideoSettings:
     @property
     def nframes(self) -> int:
         """Number of frames: round(seconds * fps)."""
-        return int(round(self.seconds * self.fps))
+        return round(self.seconds * self.fps)
 
     def start_time(self, torque: str | None) -> float:
         """The model time of the first frame."""
@@ -116,26 +116,32 @@ class FrameData:
 
 @dataclass(frozen=True)
 class Timing:
-    """How one frame's model time is stepped: ``sub`` samples of ``nsteps`` engine steps of ``dt``."""
+    """How one frame's model time is stepped: ``total`` engine steps of ``dt`` in ``sub`` samples."""
 
     dt: float
-    nsteps: int
+    total: int
     sub: int
 
     @property
     def frame_dt(self) -> float:
-        return self.dt * self.nsteps * self.sub
+        """Model time between two frames."""
+        return self.dt * self.total
+
+    def sample_steps(self) -> list[int]:
+        """Engine steps of each of the ``sub`` samples of a frame (they add up to ``total``)."""
+        edges = np.round(np.linspace(0, self.total, self.sub + 1)).astype(int)
+        return [int(n) for n in np.diff(edges)]
 
 
 def frame_timing(settings: VideoSettings, timestep: float) -> Timing:
-    """Samples per frame and engine steps per sample for ``settings`` on an engine of ``timestep``.
+    """Samples per frame and engine steps per frame for ``settings`` on an engine of ``timestep``.
 
-    The model time per frame is ``speed / fps`` rounded to a whole number of engine steps.
+    The model time per frame is ``speed / fps`` rounded to a whole number (>= 1) of engine steps;
+    a frame has one sample (for the trace and the trajectory panel) per MAX_SAMPLE_DT or less.
     """
-    frame_dt = settings.speed / settings.fps
-    sub = max(1, min(16, math.ceil(frame_dt / MAX_SAMPLE_DT - 1e-9)))
-    nsteps = max(1, int(round(frame_dt / sub / timestep)))
-    return Timing(dt=float(timestep), nsteps=nsteps, sub=sub)
+    total = max(1, round(settings.speed / settings.fps / timestep))
+    sub = max(1, min(16, total, math.ceil(total * timestep / MAX_SAMPLE_DT - 1e-9)))
+    return Timing(dt=float(timestep), total=total, sub=sub)
 
 
 def twin_params(system) -> tuple[float, float]:
@@ -171,14 +177,14 @@ def simulate(system, settings: VideoSettings, *, progress: Callable[[float], Non
     ``progress(dt)`` is called with model time skipped during the transient.
     """
     r, R = twin_params(system)
-    timestep = float(getattr(system, "timestep", None) or getattr(system, "default_dt"))
+    timestep = float(getattr(system, "timestep", None) or system.default_dt)
     tim = frame_timing(settings, timestep)
     torque = system.params.get("torque")
     t = 0.0
     x = np.asarray(system.initial_state(settings.seed), dtype=float)
     t_start = settings.start_time(torque)
-    chunk = max(1, int(round(5.0 / timestep)))
-    left = int(round(t_start / timestep))
+    chunk = max(1, round(5.0 / timestep))
+    left = round(t_start / timestep)
     while left > 0:
         n = min(chunk, left)
         x = system.advance(x, t, timestep, n)
@@ -195,9 +201,9 @@ def simulate(system, settings: VideoSettings, *, progress: Callable[[float], Non
             th_new = np.empty((tim.sub, 3))
             t_new = np.empty(tim.sub)
             p0_new = np.empty((tim.sub, 3))
-            for j in range(tim.sub):
-                x = system.advance(x, t, timestep, tim.nsteps)
-                t += tim.nsteps * timestep
+            for j, n in enumerate(tim.sample_steps()):
+                x = system.advance(x, t, timestep, n)
+                t += n * timestep
                 qpos = engine_qpos(system, x, r, R)
                 th_new[j], t_new[j], p0_new[j] = x[:3], t, p0_position(qpos, r, R)
         W = float(system.observe(x[None, :], np.array([t]))["W"][0])
@@ -234,6 +240,10 @@ def _render_one(renderer, data, scene, qpos: np.ndarray, trace: np.ndarray | Non
     return renderer.render(data, lambda s: scene.decorate(s, trace))
 
 
+def _worker_info(_=None) -> str:
+    return _WORKER["renderer"].gl_info()
+
+
 def _worker_render(task) -> np.ndarray:
     qpos, trace = task
     return _render_one(_WORKER["renderer"], _WORKER["data"], _WORKER["scene"], qpos, trace)
@@ -268,6 +278,7 @@ class _Frames:
             try:
                 self._pool = ctx.Pool(self.nworkers, initializer=_worker_init,
                                       initargs=(self.scene, self.view_w, s.height, s.quality, s.camera))
+                self.gl_info = self._pool.apply(_worker_info)
             finally:
                 if old is None:
                     os.environ.pop("LP_NUM_THREADS", None)
@@ -305,6 +316,61 @@ def header_text(system) -> str:
     return l1 + "\n" + " ".join(parts)
 
 
+class VideoJob:
+    """One video of twin ``system``: the scene, layout, timing and overlay for ``settings``.
+
+    ``simulate()`` steps the twin (lazily), ``frames(data)`` renders and composes the frames of
+    any iterable of :class:`FrameData` (``(FrameData, (height, width, 3) uint8)`` pairs, in order).
+    ``model``: render this MjModel instead of ``system.model`` (the same joints, e.g. the shipped
+    ``scene.xml`` with its floor and lights).
+    """
+
+    def __init__(self, system, settings: VideoSettings, *, model=None):
+        from linkage.render.backend import select_backend
+        from linkage.render.scene import TwinScene
+
+        self.system = system
+        self.settings = settings.check()
+        self.backend = select_backend()
+        self.r, self.R = twin_params(system)
+        self.scene = TwinScene.from_model(system.model if model is None else model, self.r, self.R)
+        self.scene.check_camera(settings.camera)
+        self.layout = Layout(settings.width, settings.height, settings.panel)
+        timestep = float(getattr(system, "timestep", None) or system.default_dt)
+        self.timing = frame_timing(settings, timestep)
+        self.t_first = settings.start_time(system.params.get("torque"))
+        self.t_last = self.t_first + (settings.nframes - 1) * self.timing.frame_dt
+        self.nworkers = min(settings.n_workers(), settings.nframes)
+        sample_dt = self.timing.frame_dt / self.timing.sub
+        self.trace_n = min(MAX_TRACE, round(settings.trace / sample_dt)) if settings.trace > 0 else 0
+        self.gl_info = ""
+
+    def simulate(self, progress: Callable[[float], None] | None = None) -> Iterator[FrameData]:
+        """The frames' simulation data (see :func:`simulate`)."""
+        return simulate(self.system, self.settings, progress=progress)
+
+    def frames(self, data) -> Iterator[tuple[FrameData, np.ndarray]]:
+        """Render (in ``nworkers`` processes) and compose the frames of ``data`` (FrameData, in order)."""
+        overlay = Overlay(self.layout, header_text(self.system), t_start=self.t_first, t_end=self.t_last)
+        pending: queue.Queue = queue.Queue()
+        trail: deque = deque(maxlen=max(self.trace_n + 1, 1))
+        lock = threading.Lock()
+
+        def tasks():
+            for fd in data:
+                with lock:
+                    trail.extend(fd.p0_new)
+                    trace = np.array(trail) if self.trace_n > 0 else None
+                pending.put(fd)
+                yield fd.qpos, trace
+
+        with _Frames(self.scene, self.settings, self.layout.view_w, self.nworkers) as fr:
+            self.gl_info = fr.gl_info
+            for view in fr.map(tasks()):
+                fd = pending.get()
+                yield fd, overlay.compose(view, fd.t, fd.W, fd.x[3:], fd.theta_new, fd.t_new)
+
+
 def render_video(system, out, settings: VideoSettings, *, progress: bool | None = True,
                  file=None) -> dict:
     """Render a video of twin ``system`` to ``out`` (.mp4); returns a summary dict.
@@ -315,63 +381,34 @@ def render_video(system, out, settings: VideoSettings, *, progress: bool | None 
     """
     from tqdm.auto import tqdm
 
-    from linkage.render.backend import select_backend
-    from linkage.render.scene import TwinScene
     from linkage.render.video import VideoWriter, check_output_path
 
-    settings.check()
     out = check_output_path(out)
-    backend = select_backend()
-    r, R = twin_params(system)
-    scene = TwinScene.from_model(system.model, r, R)
-    layout = Layout(settings.width, settings.height, settings.panel)
-    timestep = float(getattr(system, "timestep", None) or getattr(system, "default_dt"))
-    tim = frame_timing(settings, timestep)
-    t0 = settings.start_time(system.params.get("torque"))
-    t_end = t0 + (settings.nframes - 1) * tim.frame_dt
-    overlay = Overlay(layout, header_text(system), t_start=t0, t_end=t_end)
-    nworkers = min(settings.n_workers(), settings.nframes)
+    job = VideoJob(system, settings)
+    settings = job.settings
     stream = file if file is not None else sys.stderr
     disable = not progress
-    trace_n = min(MAX_TRACE, int(round(settings.trace / (tim.frame_dt / tim.sub)))) if settings.trace > 0 else 0
-
-    bar_skip = tqdm(total=round(t0, 6), desc="transient", unit="t", file=stream, disable=disable or t0 == 0,
-                    leave=False, dynamic_ncols=True)
-    pending: queue.Queue = queue.Queue()
-    trail: deque = deque(maxlen=max(trace_n + 1, 1))
-    lock = threading.Lock()
-
-    def tasks():
-        for fd in simulate(system, settings, progress=lambda dt: bar_skip.update(round(dt, 6))):
-            if fd.index == 0:
-                bar_skip.close()
-            with lock:
-                trail.extend(fd.p0_new)
-                trace = np.array(trail) if trace_n > 0 else None
-            pending.put(fd)
-            yield fd.qpos, trace
-
+    t0 = job.t_first
     start = time.perf_counter()
     frames = 0
-    with _Frames(scene, settings, layout.view_w, nworkers) as fr, \
+    with tqdm(total=round(t0, 6), desc="transient", unit="t", file=stream, disable=disable or t0 == 0,
+              leave=False, dynamic_ncols=True) as bar_skip, \
             VideoWriter(out, settings.width, settings.height, settings.fps, crf=settings.crf) as vw, \
             tqdm(total=settings.nframes, desc=f"render {out.name}", unit="frame", file=stream,
                  disable=disable, leave=False, dynamic_ncols=True) as bar:
-        for view in fr.map(tasks()):
-            fd = pending.get()
-            frame = overlay.compose(view, fd.t, fd.W, fd.x[3:], fd.theta_new, fd.t_new)
+        data = job.simulate(progress=lambda dt: bar_skip.update(round(dt, 6)))
+        for _fd, frame in job.frames(data):
             vw.add(frame)
             frames += 1
             bar.update(1)
-        gl_info = fr.gl_info
     wall = time.perf_counter() - start
-    bar_skip.close()
     return {
         "path": str(out), "frames": frames, "width": settings.width, "height": settings.height,
-        "fps": settings.fps, "t_first": t0, "t_last": t_end, "speed": tim.frame_dt * settings.fps,
-        "samples_per_frame": tim.sub, "backend": backend, "gl_renderer": gl_info,
-        "workers": nworkers, "wall_s": wall, "frames_per_s": frames / wall if wall > 0 else float("nan"),
-        "model_missing": list(scene.missing), "settings": asdict(settings),
+        "fps": settings.fps, "t_first": t0, "t_last": job.t_last,
+        "speed": job.timing.frame_dt * settings.fps, "samples_per_frame": job.timing.sub,
+        "backend": job.backend, "gl_renderer": job.gl_info, "workers": job.nworkers, "wall_s": wall,
+        "frames_per_s": frames / wall if wall > 0 else float("nan"),
+        "model_missing": list(job.scene.missing), "settings": asdict(settings),
     }
 
 

@@ -50,7 +50,8 @@ class FrameRenderer:
     """Render ``(height, width, 3)`` uint8 frames of ``model`` off screen.
 
     quality ``"fast"``: no shadows, reflections or skybox, 2x multisampling (cheap anti-aliasing
-    that software rasterisers handle well), extra key light; ``"default"``: MuJoCo's defaults
+    that software rasterisers handle well), a key light if the model has none; ``"default"``:
+    MuJoCo's defaults
     (the model's ``visual`` settings: shadows, reflections, skybox, ``offsamples``).
     The model is copied (its offscreen buffer is enlarged to fit) and never modified.
     ``decorate(scene)`` (optional) appends user geoms to the ``MjvScene`` after each update.
@@ -109,7 +110,7 @@ class FrameRenderer:
             self.scene.flags[f] = v
         if decorate is not None:
             decorate(self.scene)
-        if self.quality == "fast":
+        if self.quality == "fast" and self.model.nlight == 0:
             add_key_light(self.scene)
         mujoco.mjr_render(self._rect, self.scene, self._ctx)
         mujoco.mjr_readPixels(self._buf, None, self._rect, self._ctx)
@@ -145,7 +146,7 @@ class FrameRenderer:
             pass
 
 
-def add_key_light(scene, direction=(-0.35, 0.45, -1.0), diffuse=0.55, ambient=0.08) -> None:
+def add_key_light(scene, direction=(-0.35, 0.45, -1.0), diffuse=0.4, ambient=0.05) -> None:
     """Append a directional, shadowless key light (from the upper left) to ``scene`` if room."""
     if scene.nlight >= len(scene.lights):
         return
@@ -159,9 +160,32 @@ def add_key_light(scene, direction=(-0.35, 0.45, -1.0), diffuse=0.55, ambient=0.
     lt.castshadow = 0
     lt.ambient[:] = ambient
     lt.diffuse[:] = diffuse
-    lt.specular[:] = 0.25
+    lt.specular[:] = 0.3
     lt.attenuation[:] = (1.0, 0.0, 0.0)
     lt.cutoff = 180.0
     lt.exponent = 0.0
     lt.intensity = 0.0
     scene.nlight += 1
+
+
+def project_points(spec: CameraSpec, fovy_deg: float, width: int, height: int,
+                   points: np.ndarray) -> np.ndarray:
+    """Pixel coordinates (m, 2) (column right, row down) of world points (m, 3) seen by a free camera.
+
+    MuJoCo's free-camera convention: forward = (cos el cos az, cos el sin az, sin el), up =
+    (-sin el cos az, -sin el sin az, cos el), eye = lookat - distance * forward, vertical field
+    of view ``fovy_deg``.
+    """
+    if spec.fixed is not None:
+        raise ValueError("project_points needs a free camera (CameraSpec without fixed)")
+    az, el = np.radians(spec.azimuth), np.radians(spec.elevation)
+    fwd = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+    up = np.array([-np.sin(el) * np.cos(az), -np.sin(el) * np.sin(az), np.cos(el)])
+    right = np.cross(fwd, up)
+    eye = np.asarray(spec.lookat, float) - spec.distance * fwd
+    d = np.atleast_2d(np.asarray(points, float)) - eye
+    z = d @ fwd
+    f = (height / 2.0) / np.tan(np.radians(fovy_deg) / 2.0)
+    u = width / 2.0 + f * (d @ right) / z
+    v = height / 2.0 - f * (d @ up) / z
+    return np.column_stack([u, v])

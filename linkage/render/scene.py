@@ -20,6 +20,12 @@ PIN_RADIUS = 0.03
 P0_RADIUS = 0.045
 TABLE_Z = -0.04
 TRACE_WIDTH_PX = 2.5
+#: Height of the trace of P0: above the rods (their axes at z <= 0.05, radius ROD_RADIUS).
+TRACE_Z = 0.1
+#: Colour of the newest part of the trace (older parts fade out).
+TRACE_RGB = (0.45, 0.08, 0.55)
+#: Smallest drawn disk radius (model units): small-r disks are drawn larger so rotation shows.
+MIN_DISK_RADIUS = 0.2
 
 
 def _names(model, objtype) -> dict[str, int]:
@@ -79,7 +85,8 @@ class TwinScene:
             if plate is None:
                 missing.append(f"{name}_plate (a disk geom)")
             else:
-                m.geom_rgba[plate] = [*_lighten(col, 0.55), 1.0]
+                m.geom_rgba[plate] = [*_lighten(col, 0.35), 1.0]
+                m.geom_size[plate, 0] = max(float(m.geom_size[plate, 0]), MIN_DISK_RADIUS)
                 disk_radius = float(m.geom_size[plate, 0])
                 disk_top = float(m.geom_pos[plate, 2] + m.geom_size[plate, 1])
             mark = geoms.get(f"{name}_mark")
@@ -112,13 +119,31 @@ class TwinScene:
         for name in b.END_SITES[1:]:
             if name in sites:  # rod ends 2, 3 coincide with P0: hide them
                 m.site_rgba[sites[name], 3] = 0.0
-        m.vis.headlight.ambient[:] = 0.25
-        m.vis.headlight.diffuse[:] = 0.45
+        if m.nlight == 0:  # the renderer adds a key light (renderer.add_key_light)
+            m.vis.headlight.ambient[:] = 0.22
+            m.vis.headlight.diffuse[:] = 0.38
+        else:  # the model's own lights (e.g. scene.xml), toned down to the same total
+            total = float(m.light_diffuse.max(axis=1).sum())
+            if total > 0.45:
+                m.light_diffuse[:] *= 0.45 / total
+            m.vis.headlight.ambient[:] = 0.25
+            m.vis.headlight.diffuse[:] = 0.3
         m.vis.headlight.specular[:] = 0.1
         return cls(model=m, r=float(r), R=float(R), missing=tuple(missing),
                    disk_radius=disk_radius, disk_top=disk_top)
 
     # ------------------------------------------------------------------ camera
+
+    def check_camera(self, name: str) -> None:
+        """Raise ``ValueError`` unless ``name`` is ``top``, ``tilted`` or a camera of the model."""
+        import mujoco
+
+        if name in CAMERAS:
+            return
+        if not isinstance(name, str) or mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, name) < 0:
+            names = [self.model.camera(i).name for i in range(self.model.ncam)]
+            raise ValueError(f"--camera must be one of {', '.join(CAMERAS + tuple(names))} "
+                             f"(top / tilted, or a camera of the model), got {name!r}")
 
     def camera(self, name: str, aspect: float) -> CameraSpec:
         """Camera ``top`` (down the axles), ``tilted`` (oblique), or a named camera of the model.
@@ -143,7 +168,7 @@ class TwinScene:
     # ------------------------------------------------------------------ decorations
 
     def decorate(self, scene, trace: np.ndarray | None = None) -> None:
-        """Append the table, axle caps and the fading trace of P0 (``trace`` (m, 2|3), oldest first)."""
+        """Append the table, axle caps and the fading trace of P0 (``trace`` (m, 2|3) world x, y, oldest first)."""
         import mujoco
 
         eye = np.eye(3).ravel()
@@ -158,7 +183,7 @@ class TwinScene:
             scene.ngeom += 1
             return g
 
-        add(mujoco.mjtGeom.mjGEOM_BOX, [2.2, 2.2, 0.005], [0.25, 0.0, TABLE_Z], [0.93, 0.93, 0.9, 1.0])
+        add(mujoco.mjtGeom.mjGEOM_BOX, [6.0, 6.0, 0.005], [0.25, 0.0, TABLE_Z], [0.74, 0.74, 0.71, 1.0])
         for k in range(3):
             a = 2.0 * math.pi * k / 3.0
             add(mujoco.mjtGeom.mjGEOM_CYLINDER, [0.025, 0.004, 0.0],
@@ -166,14 +191,14 @@ class TwinScene:
         if trace is None or len(trace) < 2:
             return
         tr = np.asarray(trace, float)
-        if tr.shape[1] == 2:
-            tr = np.column_stack([tr, np.full(len(tr), self.disk_top + 0.08)])
+        # drawn above the rods (the path of P0 often runs along one of them)
+        tr = np.column_stack([tr[:, :2], np.full(len(tr), TRACE_Z)])
         n = len(tr) - 1
         for i in range(n):
             if scene.ngeom >= scene.maxgeom:
                 break
             a = (i + 1) / n
-            g = add(mujoco.mjtGeom.mjGEOM_LINE, [1.0, 1.0, 1.0], tr[i], [0.9, 0.55 * a + 0.2, 0.1, a])
+            g = add(mujoco.mjtGeom.mjGEOM_LINE, [1.0, 1.0, 1.0], tr[i], [*TRACE_RGB, a])
             if g is None:
                 break
             mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, TRACE_WIDTH_PX, tr[i], tr[i + 1])

@@ -25,9 +25,8 @@ def configure_mediapy():
     import mediapy
 
     if not _configured:
-        exe = ffmpeg_exe()
-        mediapy.set_ffmpeg(exe)
-        _configured.append(exe)
+        _configured.append(ffmpeg_exe())
+    mediapy.set_ffmpeg(_configured[0])
     return mediapy
 
 
@@ -38,11 +37,11 @@ def check_output_path(path: str | os.PathLike) -> Path:
     ``IsADirectoryError`` / ``FileNotFoundError`` with a message saying how to fix it.
     """
     p = Path(path).expanduser()
-    if p.suffix.lower() != ".mp4":
-        raise ValueError(f"--out must name an .mp4 file, got {str(path)!r}")
     if p.is_dir():
         raise IsADirectoryError(f"--out {str(path)!r} is a directory; give a file name such as "
                                 f"{str(p / 'linkage.mp4')!r}")
+    if p.suffix.lower() != ".mp4":
+        raise ValueError(f"--out must name an .mp4 file (H.264 in MP4), got {str(path)!r}")
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise FileNotFoundError(f"--out {str(path)!r}: directory {str(parent)!r} does not exist "
@@ -72,7 +71,7 @@ class VideoWriter:
     """
 
     def __init__(self, path: str | os.PathLike, width: int, height: int, fps: float, *,
-                 crf: float = 20.0, preset: str = "veryfast") -> None:
+                 crf: float = 20.0, preset: str = "superfast") -> None:
         check_size(width, height)
         if not (np.isfinite(fps) and 1 <= fps <= 240):
             raise ValueError(f"fps must be in 1..240 frames per second, got {fps!r}")
@@ -106,7 +105,9 @@ def read_video(path: str | os.PathLike) -> np.ndarray:
     return np.asarray(media.read_video(Path(path)))
 
 
-def video_fps(path: str | os.PathLike) -> float:
-    """Frame rate stored in the video's metadata."""
+def video_info(path: str | os.PathLike) -> dict:
+    """``{"frames", "width", "height", "fps"}`` of a video, from its header (no full decode)."""
     media = configure_mediapy()
-    return float(media.read_video(Path(path)).metadata.fps)
+    with media.VideoReader(Path(path)) as r:
+        h, w = r.shape
+        return {"frames": int(r.num_images), "width": int(w), "height": int(h), "fps": float(r.fps)}

@@ -12,6 +12,7 @@ MU_SELF = 0.06                             # Figs. 6, 10 (law (18), model (21))
 MU_ANGLES_ENERGY = (0.12, 0.75)            # Fig. 5
 MU_ANGLES_SELF = (0.06, 0.39)              # Figs. 9, 14
 MU_FIG11 = (0.06, 0.75)                    # Fig. 11
+MU_FIG11_EXTRA = 0.45                      # added to Fig. 11: chaotic, below the transition
 W_GEODESIC = 0.3                           # Fig. 2
 KAPPA = 0.70                               # lambda = +- kappa sqrt(W) of the geodesic flow (8)
 CIRCUIT = {"mu": 0.07497, "nu": 1.73156, "gamma": 0.05, "Omega": 20.1062}   # eq. (30)
@@ -84,10 +85,10 @@ QUICK = Resolution(
     waveform_T=200.0,
     energy_mu_hinge=mu_grid(0.02, 0.60, 0.04), energy_mu_potential=mu_grid(0.02, 0.76, 0.04),
     energy_T=500.0, energy_transient=300.0,
-    lyap_mu_hinge=mu_grid(0.04, 0.60, 0.14), lyap_mu_potential=mu_grid(0.06, 0.76, 0.14),
-    lyap_mu_circuit=mu_grid(0.04, 0.52, 0.12),
-    lyap_T=300.0, lyap_transient=200.0, ortho_time=1.0,
-    angle_T=150.0, angle_transient=200.0, stated_lyap_T=400.0,
+    lyap_mu_hinge=mu_grid(0.04, 0.60, 0.04), lyap_mu_potential=mu_grid(0.04, 0.76, 0.04),
+    lyap_mu_circuit=mu_grid(0.04, 0.52, 0.04),
+    lyap_T=1000.0, lyap_transient=300.0, ortho_time=1.0,
+    angle_T=1000.0, angle_transient=300.0, stated_lyap_T=2000.0,
     twin_orbit_T=400.0, twin_energy_mu=(0.06, 0.39), twin_energy_T=150.0,
     twin_energy_transient=150.0, twin_lyap_T=60.0, twin_angle_T=0.0,
     video_seconds=4.0, video_fps=15.0, video_size=(480, 360), compare_quick=True,

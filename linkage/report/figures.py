@@ -52,7 +52,7 @@ def save(fig, out_dir: str | os.PathLike, stem: str) -> str:
     out_dir.mkdir(parents=True, exist_ok=True)
     for ext in ("png", "svg"):
         tmp = out_dir / f".{stem}.{os.getpid()}.{ext}"
-        fig.savefig(tmp, format=ext, bbox_inches="tight")
+        fig.savefig(tmp, format=ext)
         os.replace(tmp, out_dir / f"{stem}.{ext}")
     pyplot.close(fig)
     return f"{stem}.png"
@@ -94,12 +94,12 @@ def trajectory_figure(panels: list[tuple[str, np.ndarray]], out_dir, stem: str, 
     """One 3-D scatter per panel ``(title, theta (m, 3))`` in a row; returns the PNG name."""
     pyplot = plt()
     n = len(panels)
-    fig = pyplot.figure(figsize=(3.3 * n, 3.5))
+    fig = pyplot.figure(figsize=(3.6 * n, 3.6))
     for i, (title, th) in enumerate(panels):
         ax = schwarz_axes(fig, (1, n, i + 1), title)
         schwarz_scatter(ax, th, COLORS[i % len(COLORS)])
     fig.suptitle(suptitle, fontsize=10)
-    fig.subplots_adjust(left=0.02, right=0.98, wspace=0.12)
+    fig.subplots_adjust(left=0.0, right=0.94, bottom=0.04, top=0.86, wspace=0.18)
     return save(fig, out_dir, stem)
 
 

@@ -28,7 +28,8 @@ class Item:
     key : short id used in results.json (e.g. ``"fig07"``). title : heading. paper : what the
     paper's caption and text state. figures : image paths relative to the page (PNG; an SVG of
     the same stem sits beside each). rows : the comparison table. text : remarks on what we
-    measured. status : one of :data:`STATUSES`.
+    measured. status : one of :data:`STATUSES`. numbers : every number behind the item
+    (JSON-ready; written to results.json, not to the page).
     """
 
     key: str
@@ -38,6 +39,7 @@ class Item:
     rows: list[Row] = dataclasses.field(default_factory=list)
     text: str = ""
     status: str = "ok"
+    numbers: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
 @dataclasses.dataclass

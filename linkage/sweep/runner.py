@@ -107,6 +107,9 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
     out = check_result_path(out)
     if client is not None and (scheduler is not None or workers is not None):
         raise ValueError("give a client, or scheduler/workers, not both")
+    if scheduler is not None and workers is not None:
+        raise ValueError("--workers sizes the local cluster only; with --scheduler the cluster's "
+                         "own workers run the points (drop --workers)")
     report = report or _say
     if batch is not None:
         from linkage.sweep.batch import check_batchable

@@ -299,6 +299,8 @@ def write_dataset(ds: Any, out: str | os.PathLike, engine: str | None = None) ->
     :func:`netcdf_engine`); returns the path."""
     path = check_result_path(out)
     engine = engine or netcdf_engine()
+    for stale in path.parent.glob(f".{path.name}.*.tmp"):  # left by a run killed while writing
+        stale.unlink(missing_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         ds.to_netcdf(tmp, engine=engine)

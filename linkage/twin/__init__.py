@@ -28,7 +28,7 @@ _PARAM_KEYS = {
     "iterations": "iterations",
 }
 #: System options (not model parameters).
-_OPTIONS = ("W", "full_state", "input_tol", "fd_eps", "gap_tol", "cache_size", "ledger_size")
+_OPTIONS = ("W", "full_state", "input_tol", "rate_tol", "fd_eps", "gap_tol", "cache_size", "ledger_size")
 
 
 def make_twin(**params: Any) -> TwinSystem | TwinFullSystem:
@@ -41,7 +41,7 @@ def make_twin(**params: Any) -> TwinSystem | TwinFullSystem:
     Twin keywords: ``dt`` (engine timestep, 1e-3), ``integrator`` (``"RK4"``), ``solref``,
     ``solimp``, ``disk_inertia`` (1), ``rod_radius``, ``tolerance``, ``iterations`` (solver);
     options ``full_state`` (True: the 12-D engine state, :class:`TwinFullSystem`), ``input_tol``,
-    ``fd_eps``, ``gap_tol`` (largest closure residual / R accepted, default 1e-4), ``cache_size``,
+    ``rate_tol``, ``fd_eps``, ``gap_tol`` (largest closure residual / R accepted, default 1e-4), ``cache_size``,
     ``ledger_size``. Keywords given as ``None`` are ignored; unknown ones
     raise ``TypeError`` naming them. See docs/twin.md.
     """

@@ -16,8 +16,6 @@ NQ = 6
 #: Frame angle alpha_k = 2 pi k / 3 + pi of disk k (wrapped), see builder.disk_frame_angle.
 ALPHA = np.array([math.atan2(math.sin(a), math.cos(a)) for a in (2 * math.pi * k / 3 + math.pi for k in range(3))])
 _C = geometry.CENTRES[:, 0] + 1j * geometry.CENTRES[:, 1]
-#: |F| (lengths, relative to R) and relative |dF/dt| below which a state counts as on the closure surface.
-ON_SURFACE_TOL = 1e-6
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -43,9 +41,9 @@ def rod_kinematics(theta: np.ndarray, omega: np.ndarray, r: float) -> tuple[np.n
     z1, z2, z3 = P[..., 0], P[..., 1], P[..., 2]
     a2, b2, c2 = np.abs(z1) ** 2, np.abs(z2) ** 2, np.abs(z3) ** 2
     den = np.conj(z1) * (z2 - z3) + np.conj(z2) * (z3 - z1) + np.conj(z3) * (z1 - z2)
-    O = (a2 * (z2 - z3) + b2 * (z3 - z1) + c2 * (z1 - z2)) / den
-    Dx = O.real[..., None] - P.real
-    Dy = O.imag[..., None] - P.imag
+    Oc = (a2 * (z2 - z3) + b2 * (z3 - z1) + c2 * (z1 - z2)) / den  # circumcentre (complex)
+    Dx = Oc.real[..., None] - P.real
+    Dy = Oc.imag[..., None] - P.imag
     # (P_0 - P_k) . O_dot = D_k . Pdot_k - D_0 . Pdot_0, k = 1, 2
     s = Dx * Pdx + Dy * Pdy
     a11 = P.real[..., 0] - P.real[..., 1]
@@ -61,7 +59,7 @@ def rod_kinematics(theta: np.ndarray, omega: np.ndarray, r: float) -> tuple[np.n
     Ddy = Oy_dot[..., None] - Pdy
     phi = np.arctan2(Dy, Dx)
     phi_dot = (Dx * Ddy - Dy * Ddx) / (Dx * Dx + Dy * Dy)
-    return phi, phi_dot, np.stack([O.real, O.imag], axis=-1), np.stack([Ox_dot, Oy_dot], axis=-1)
+    return phi, phi_dot, np.stack([Oc.real, Oc.imag], axis=-1), np.stack([Ox_dot, Oy_dot], axis=-1)
 
 
 def lift_arrays(theta, omega, r: float, R: float) -> tuple[np.ndarray, np.ndarray]:
@@ -77,7 +75,7 @@ def lift_arrays(theta, omega, r: float, R: float) -> tuple[np.ndarray, np.ndarra
     theta = np.asarray(theta, dtype=float)
     omega = np.asarray(omega, dtype=float)
     phi, phi_dot, _O, _Od = rod_kinematics(theta, omega, r)
-    shape = theta.shape[:-1] + (NQ,)
+    shape = (*theta.shape[:-1], NQ)
     qpos = np.empty(shape)
     qvel = np.empty(shape)
     qpos[..., THETA_IDX] = theta
@@ -122,13 +120,9 @@ def project_omega(theta, omega, r: float, R: float) -> np.ndarray:
 
 
 def surface_defect(x: np.ndarray, r: float, R: float) -> tuple[float, float]:
-    """(|F(theta)| / R, |grad F . omega| / (|grad F| |omega|)) of the disk state x (6,)."""
+    """(|F(theta)| / R, |dF/dt| / R = |grad F . omega| / R) of the disk state x (6,) (per time unit)."""
     F, g, _H = geometry.closure_derivs_nb(np.ascontiguousarray(x[:3], dtype=float), r, R)
-    w = x[3:]
-    gn = float(np.sqrt(g @ g))
-    wn = float(np.sqrt(w @ w))
-    rate = abs(float(g @ w)) / (gn * wn) if wn > 0 and gn > 0 else 0.0
-    return abs(float(F)) / R, rate
+    return abs(float(F)) / R, abs(float(g @ x[3:])) / R
 
 
 def project_state(x, r: float, R: float) -> np.ndarray:

@@ -246,8 +246,11 @@ class _TwinBase:
     phys_dim = 4
 
     def __init__(self, p: TwinParams, *, W: float | None = None, input_tol: float = 1e-6,
-                 fd_eps: float = 1e-5, gap_tol: float = 1e-4):
+                 rate_tol: float = 1e-5, fd_eps: float = 1e-5, gap_tol: float = 1e-4):
         self.p = p
+        if not (isinstance(rate_tol, (int, float)) and math.isfinite(rate_tol) and rate_tol > 0):
+            raise ValueError(f"rate_tol must be a positive finite number, got {rate_tol!r}")
+        self.rate_tol = float(rate_tol)
         if not (isinstance(gap_tol, (int, float)) and math.isfinite(gap_tol) and gap_tol > 0):
             raise ValueError(f"gap_tol (largest closure residual / R accepted) must be a positive "
                              f"finite number, got {gap_tol!r}")
@@ -368,9 +371,10 @@ class TwinSystem(_TwinBase):
     calls that continue a trajectory: a state x that this system returned is continued from the
     engine state that produced it (an LRU of ``cache_size`` states, keyed by the exact bytes of x).
     Any other x is lifted to a consistent engine state (rods placed exactly, constraints and their
-    rates zero to round-off) after projecting it onto the closure surface if it is within
-    ``input_tol`` of it (|F| / R and the relative rate |grad F . omega| / (|grad F| |omega|));
-    farther states are refused. Step: ``dt`` must be an integer multiple of the engine timestep.
+    rates zero to round-off) after projecting it onto the closure surface if it is near it
+    (|F| / R <= ``input_tol``, default 1e-6, and |dF/dt| / R <= ``rate_tol``, default 1e-5 per
+    time unit: the twin's own states are within both); farther states are refused. Step: ``dt``
+    must be an integer multiple of the engine timestep.
     """
 
     dim = 6
@@ -402,11 +406,12 @@ class TwinSystem(_TwinBase):
             self._cache.move_to_end(key)
             return hit
         dF, rate = st.surface_defect(a, self.p.r, self.p.R)
-        if dF > self.input_tol or rate > self.input_tol:
+        if dF > self.input_tol or rate > self.rate_tol:
             raise ValueError(
-                f"x is off the closure surface of the twin (|F|/R = {dF:.3g}, relative |dF/dt| = "
-                f"{rate:.3g}, input_tol = {self.input_tol:g}, r = {self.p.r!r}, R = {self.p.R!r}); start "
-                f"from system.initial_state(seed) or move x onto the surface with system.project(x)")
+                f"x is off the closure surface of the twin (|F|/R = {dF:.3g} with input_tol = "
+                f"{self.input_tol:g}, |dF/dt|/R = {rate:.3g} with rate_tol = {self.rate_tol:g}; r = "
+                f"{self.p.r!r}, R = {self.p.R!r}); start from system.initial_state(seed) or move x "
+                f"onto the surface with system.project(x)")
         if dF > 1e-14 or rate > 1e-14:
             a = st.project_state(a, self.p.r, self.p.R)
         q, v = st.lift_arrays(a[:3], a[3:], self.p.r, self.p.R)

@@ -11,10 +11,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 if HERE not in sys.path:  # sweep_toy must import here and in the workers (spawn copies sys.path)
     sys.path.insert(0, HERE)
 
-TOY = "sweep_toy:make_system"
 
-
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def client():
     """A distributed.Client of a real LocalCluster: 2 worker processes, 1 thread each."""
     from linkage.sweep.runner import local_cluster

@@ -7,6 +7,10 @@ import os
 import numpy as np
 import scipy.linalg
 
+HERE = os.path.dirname(os.path.abspath(__file__))
+#: The factory of the toy, as the sweep's --factory takes it (HERE must be on sys.path).
+TOY = "sweep_toy:make_system"
+
 
 class Oscillator:
     """x'' = -2 gamma x' - mu^2 x in state (x, v), advanced exactly (matrix exponential).

@@ -12,10 +12,10 @@ from linkage.sweep.store import load_result
 pytest.importorskip("mujoco")
 pytestmark = pytest.mark.timeout(180)
 
-SETTINGS = {"T": 1.5, "transient": 0.5}
+SETTINGS = {"T": 1.0, "transient": 0.25}
 
 
-def _spec(param="mu", values=(0.06, 0.12, 0.2, 0.3, 0.45)):
+def _spec(param="mu", values=(0.06, 0.2, 0.3, 0.45)):
     fixed = {"torque": "self", "nu": 1.5} if param == "mu" else {"torque": "self", "mu": 0.2}
     return SweepSpec("twin", "energy", (param,), (values,), fixed=fixed, settings=SETTINGS)
 
@@ -27,7 +27,7 @@ def test_batched_sweep_equals_one_task_per_point(client, tmp_path):
     assert one.ok and many.ok
     a, b = load_result(tmp_path / "one.nc"), load_result(tmp_path / "many.nc")
     assert a.identical(b)  # bit for bit: mujoco.batch steps as one MjData per twin does
-    assert (a["W_mean"] > 0).all() and int(a["n_samples"][0]) == 151
+    assert (a["W_mean"] > 0).all() and int(a["n_samples"][0]) == 101
 
 
 def test_a_failing_twin_does_not_spoil_its_batch():

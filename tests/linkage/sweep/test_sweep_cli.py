@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import HERE, TOY
+from sweep_toy import HERE, TOY
 
 from linkage.cli.main import build_parser, main
 from linkage.cli.sweep_cmd import spec_from_args
@@ -31,7 +31,7 @@ LAUNCH = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_h
 
 def _argv(out: Path) -> list[str]:
     return ["sweep", "--system", "hinge", "--factory", TOY, "--param", "mu", "--values", VALUES,
-            "--quantity", "energy", "--T", "300", "--transient", "0", "--workers", "2",
+            "--quantity", "energy", "--T", "300", "--transient", "0", "--workers", "1",
             "--out", str(out), "--json", "--quiet"]
 
 

@@ -6,8 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import TOY
-from sweep_toy import Oscillator
+from sweep_toy import TOY, Oscillator
 
 from linkage.sweep.runner import run_sweep
 from linkage.sweep.spec import SweepSpec

@@ -103,7 +103,7 @@ def test_two_degrees_of_freedom_remain():
     d = mujoco.MjData(m)
     for seed in range(4):
         th = geometry.surface_point(seed, p.r, p.R)
-        q, v = st.lift_arrays(th, np.zeros(3), p.r, p.R)
+        q, _v = st.lift_arrays(th, np.zeros(3), p.r, p.R)
         d.qpos[:] = q
         mujoco.mj_forward(m, d)
         J = d.efc_J.reshape(d.nefc, m.nv)

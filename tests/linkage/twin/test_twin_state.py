@@ -42,13 +42,13 @@ def test_lift_agrees_with_geometry_placement():
     r, R = 0.2, 1.0
     for seed in range(5):
         x = _surface_state(seed, r)
-        phi, phi_dot, O, O_dot = st.rod_kinematics(x[:3], x[3:], r)
+        phi, phi_dot, P0, P0_dot_k = st.rod_kinematics(x[:3], x[3:], r)
         pl = geometry.place(x[:3], r, R)
         _wt, rates, P0_dot = geometry.placement_rates(x[:3], x[3:], r, R)
         np.testing.assert_allclose(np.remainder(phi - pl.rod_angles + np.pi, 2 * np.pi) - np.pi, 0, atol=1e-13)
-        np.testing.assert_allclose(O, pl.P0, atol=1e-14)
+        np.testing.assert_allclose(P0, pl.P0, atol=1e-14)
         np.testing.assert_allclose(phi_dot, rates, rtol=1e-10, atol=1e-14)
-        np.testing.assert_allclose(O_dot, P0_dot, rtol=1e-10, atol=1e-14)
+        np.testing.assert_allclose(P0_dot_k, P0_dot, rtol=1e-10, atol=1e-14)
 
 
 def test_lift_velocity_is_the_time_derivative():

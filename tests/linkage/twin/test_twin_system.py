@@ -76,7 +76,7 @@ def test_dt_is_a_multiple_of_the_timestep(twin, moving):
     assert np.array_equal(twin.advance(moving, 0.0, 3 * DT, 40), twin.advance(moving, 0.0, DT, 120))
     with pytest.raises(ValueError, match="multiple of the twin's timestep"):
         twin.advance(moving, 0.0, 1.5e-3, 2)
-    with pytest.raises(ValueError, match="make_twin\\(dt=0.0005\\)"):
+    with pytest.raises(ValueError, match=r"make_twin\(dt=0.0005\)"):
         twin.advance(moving, 0.0, 5e-4, 2)
 
 
@@ -90,8 +90,15 @@ def test_lifting_a_foreign_state_is_consistent(twin, moving):
 
 
 def test_off_surface_and_bad_states_are_refused(twin, moving):
-    with pytest.raises(ValueError, match="off the closure surface"):
-        twin.advance(moving + np.array([1e-3, 0, 0, 0, 0, 0]), 0.0, DT, 1)
+    g = geometry.closure_grad(moving[:3], 0.1, 1.0)
+    off = moving.copy()
+    off[:3] += 1e-4 * g / (g @ g)  # |F| = 1e-4
+    with pytest.raises(ValueError, match=r"off the closure surface.*project"):
+        twin.advance(off, 0.0, DT, 1)
+    fast = moving.copy()
+    fast[3:] += 1e-3 * g / (g @ g)  # dF/dt = 1e-3
+    with pytest.raises(ValueError, match="rate_tol"):
+        twin.advance(fast, 0.0, DT, 1)
     with pytest.raises(ValueError, match="finite"):
         twin.advance(np.full(6, np.nan), 0.0, DT, 1)
     with pytest.raises(ValueError, match="shape"):
@@ -110,7 +117,7 @@ def test_instability_raises_naming_the_parameters():
     s = make_twin()
     x = s.initial_state(0)
     x = s.project(np.concatenate([x[:3], x[3:] * 1e4]))  # |theta_dot| = 100: far beyond the timestep
-    with pytest.raises(TwinInstabilityError, match="unstable.*make_twin\\(dt="):
+    with pytest.raises(TwinInstabilityError, match=r"unstable.*make_twin\(dt="):
         s.advance(x, 0.0, DT, 50)
 
 
@@ -119,7 +126,7 @@ def test_closure_failure_raises():
     s = make_twin(rod_mass=1e-8)
     x = s.initial_state(0)
     x = s.project(np.concatenate([x[:3], x[3:] * 100]))
-    with pytest.raises(TwinInstabilityError, match="closure residual .* gap_tol.*rod_mass"):
+    with pytest.raises(TwinInstabilityError, match=r"closure residual .* gap_tol.*rod_mass"):
         s.advance(x, 0.0, DT, 2000)
 
 
@@ -142,10 +149,11 @@ def test_observe_keys_and_residual(twin, moving):
 
 def test_full_state_system_matches_disk_system(twin, moving):
     f = make_twin(full_state=True)
-    z = f.lift(moving)
-    assert z.shape == (12,) and np.array_equal(z[[0, 1, 2, 6, 7, 8]], moving)
+    y = twin.project(moving)
+    z = f.lift(y)
+    assert z.shape == (12,) and np.array_equal(z[[0, 1, 2, 6, 7, 8]], y)
     a = f.advance(z, 0.0, DT, 150)
-    b = make_twin().advance(moving, 0.0, DT, 150)  # fresh: lifted the same way
+    b = make_twin().advance(y, 0.0, DT, 150)  # fresh: lifted the same way
     np.testing.assert_array_equal(a[[0, 1, 2, 6, 7, 8]], b)
     Z = f.trajectory(z, 0.0, DT, 15, 10)
     assert np.array_equal(Z[-1], a)

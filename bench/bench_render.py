@@ -1,0 +1,151 @@
+"""Frames per second of the video pipeline vs MuJoCo's renderer at its default quality, 640x480, same model.
+
+Run: ``.venv/bin/python bench/bench_render.py [--frames N] [--size WxH] [--repeat K]``.
+
+Both sides render the shipped ``models/triple_linkage/scene.xml`` (the twin with its lights,
+floor and skybox) in the same poses, taken from one simulation of the twin, so physics is not
+timed. Baseline: ``mujoco.Renderer`` with the model's default quality (shadows from both lights,
+floor reflection, skybox, ``offsamples`` = 4) and the scene's ``top`` camera: update_scene +
+render per frame. Ours: :class:`linkage.render.pipeline.VideoJob` (no shadows, reflections or
+skybox; 2x multisampling; decorations, side panel, P0 trace) composed and encoded to H.264 MP4,
+in the default number of processes and in one. The ratio is pipeline fps / baseline fps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+
+def _baseline(model, qpos, width: int, height: int) -> float:
+    import mujoco
+
+    data = mujoco.MjData(model)
+    with mujoco.Renderer(model, height, width) as r:
+        def frame(q):
+            data.qpos[:] = q
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_camlight(model, data)
+            r.update_scene(data, camera="top")
+            return r.render()
+
+        frame(qpos[0])  # warm-up (shaders, shadow map)
+        t = time.perf_counter()
+        for q in qpos:
+            frame(q)
+        return len(qpos) / (time.perf_counter() - t)
+
+
+def _renderer_only(model, qpos, width: int, height: int, scene, quality: str) -> float:
+    import mujoco
+
+    from linkage.render.renderer import FrameRenderer
+
+    with FrameRenderer(scene.model, width, height, quality=quality,
+                       camera=scene.camera("top", width / height)) as r:
+        data = mujoco.MjData(r.model)
+
+        def frame(q):
+            data.qpos[:] = q
+            mujoco.mj_kinematics(r.model, data)
+            mujoco.mj_camlight(r.model, data)
+            return r.render(data, scene.decorate)
+
+        frame(qpos[0])
+        t = time.perf_counter()
+        for q in qpos:
+            frame(q)
+        return len(qpos) / (time.perf_counter() - t)
+
+
+def _pipeline(system, model, data, settings) -> tuple[float, int]:
+    from linkage.render.pipeline import VideoJob
+    from linkage.render.video import VideoWriter, read_video
+
+    job = VideoJob(system, settings, model=model)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "bench.mp4"
+        t = time.perf_counter()
+        with VideoWriter(out, settings.width, settings.height, settings.fps, crf=settings.crf) as vw:
+            for _fd, frame in job.frames(data):
+                vw.add(frame)
+        dt = time.perf_counter() - t
+        n = read_video(out).shape[0]
+    assert n == len(data), (n, len(data))
+    return len(data) / dt, job.nworkers
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=90, help="frames per measurement (default: 90)")
+    ap.add_argument("--size", default="640x480", help="WxH (default: 640x480)")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="interleaved measurements per variant; the median is shown (default: 3)")
+    args = ap.parse_args(argv)
+    width, height = (int(v) for v in args.size.lower().split("x"))
+
+    from linkage.render.backend import select_backend
+
+    backend = select_backend()
+    import mujoco
+
+    from linkage.render.pipeline import VideoJob, VideoSettings
+    from linkage.twin import SCENE_XML, make_twin
+
+    model = mujoco.MjModel.from_xml_path(str(SCENE_XML))
+    # the poses: the conservative twin (same geometry as the shipped model) at W = 0.3
+    system = make_twin(torque="none", W=0.3)
+    assert system.model.nq == model.nq
+    settings = VideoSettings(width=width, height=height, fps=30, seconds=args.frames / 30, speed=10,
+                             panel=True)
+    t = time.perf_counter()
+    data = list(VideoJob(system, settings, model=model).simulate())
+    t_sim = time.perf_counter() - t
+    qpos = [fd.qpos for fd in data]
+    scene = VideoJob(system, settings, model=model).scene
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    q = model.vis.quality
+    print(f"backend {backend}, {cores} cores, {len(data)} frames at {width}x{height}; "
+          f"model {SCENE_XML.name}: {model.nlight} lights, offsamples={q.offsamples}, "
+          f"shadowsize={q.shadowsize}")
+    print(f"(physics, not timed below: {len(data) / t_sim:.1f} frames/s of simulation)")
+
+    nw = settings.n_workers()
+    variants = [
+        ("baseline: mujoco.Renderer, default quality (render only)",
+         lambda: _baseline(model, qpos, width, height)),
+        ("ours: FrameRenderer fast (render only, 1 process)",
+         lambda: _renderer_only(model, qpos, width, height, scene, "fast")),
+        ("ours: full pipeline (render+panel+encode), 1 process",
+         lambda: _pipeline(system, model, data, VideoSettings(**{**settings.__dict__, "workers": 1}))[0]),
+    ]
+    if nw > 1:
+        variants.append((f"ours: full pipeline (render+panel+encode), {nw} processes",
+                         lambda: _pipeline(system, model, data, settings)[0]))
+    # interleaved repeats, so that a change of the machine's load hits every variant alike
+    runs: dict[str, list[float]] = {name: [] for name, _ in variants}
+    for _ in range(max(1, args.repeat)):
+        for name, fn in variants:
+            runs[name].append(fn())
+    med = {name: statistics.median(v) for name, v in runs.items()}
+    for name, v in med.items():
+        spread = f"(runs: {', '.join(f'{x:.1f}' for x in runs[name])})"
+        print(f"  {name:58s} {v:7.1f} fps  {spread}")
+    names = list(med)
+    base, serial = med[names[0]], med[names[2]]
+    par = med[names[3]] if nw > 1 else serial
+    best = max(serial, par)
+    print(f"ratio (our pipeline / MuJoCo default renderer): {best / base:.1f}x "
+          f"(target >= 5x); 1 process: {serial / base:.1f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,270 @@
+"""Figures of the comparison: trajectory divergence, convergence, histograms and spectra overlaid, r-dependence, softness."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from linkage.compare import statistics as stat
+
+_COLORS = {"hinge": "k", "exact": "tab:blue", "twin": "tab:red", "potential": "tab:green"}
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _case_title(res: dict[str, Any]) -> str:
+    c = res["case"]
+    return f"{c['torque']} law, mu = {c['mu']:g}, nu = {c['nu']:g}"
+
+
+def _style(lab: str, rs: list[float]) -> dict[str, Any]:
+    model = lab.split()[0]
+    st: dict[str, Any] = {"color": _COLORS.get(model, "0.5")}
+    if model in ("twin", "exact") and " r=" in lab:
+        r = float(lab.split("r=")[1].split()[0])
+        st["linestyle"] = ["-", "--", ":", "-."][sorted(rs, reverse=True).index(r) % 4] if r in rs else "-"
+    return st
+
+
+def _shown_models(res: dict[str, Any]) -> list[str]:
+    """Hinge, exact at the twin's default r, and every twin (the histograms and spectra shown)."""
+    labs = list(res["models"])
+    out = ["hinge"]
+    out += [lab for lab in labs if lab == "exact r=0.1"]
+    out += [lab for lab in labs if lab.startswith("twin")]
+    return [lab for lab in out if lab in labs]
+
+
+def _rs(res: dict[str, Any]) -> list[float]:
+    return sorted({m["spec"]["r"] for m in res["models"].values() if "r" in m["spec"]}, reverse=True)
+
+
+def fig_trajectory(raws: list[dict[str, Any]], path: Path) -> Path:
+    """Distance in (theta, theta_dot) against time from the same point, one panel per case."""
+    plt = _plt()
+    raws = [r for r in raws if "trajectory" in r]
+    fig, axes = plt.subplots(1, len(raws), figsize=(5.0 * len(raws), 3.8), squeeze=False)
+    for ax, res in zip(axes[0], raws):
+        tr = res["trajectory"]
+        t = tr["t"]
+        rs = tr["r_values"]
+        for k, d in tr["distance"].items():
+            a = k.split(" vs ")[0]
+            b = k.split(" vs ")[1]
+            r = float(a.split("r=")[1])
+            color = {"twin": "tab:red" if b.startswith("exact") else "tab:purple", "exact": "tab:blue"}[
+                a.split()[0]]
+            ls = ["-", "--", ":", "-."][sorted(rs, reverse=True).index(r) % 4]
+            ax.semilogy(t, np.maximum(d, 1e-16), color=color, ls=ls, lw=1.2, label=k)
+        for tol in tr["tolerances"]:
+            ax.axhline(tol, color="0.7", lw=0.6, zorder=0)
+        ax.set_xlabel("time")
+        ax.set_ylabel("distance in (theta, theta_dot)")
+        ax.set_title(_case_title(res), fontsize=9)
+        ax.legend(fontsize=6, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def fig_convergence(res: dict[str, Any], path: Path) -> Path:
+    """Log-log error against each convergence parameter, with the fitted observed order."""
+    plt = _plt()
+    cs = res["convergence"]
+    fig, axes = plt.subplots(1, len(cs), figsize=(3.4 * len(cs), 3.3), squeeze=False)
+    for ax, (name, c) in zip(axes[0], cs.items()):
+        v = np.asarray(c["values"])
+        if name == "timestep_tied":
+            ax.loglog(v, c["error"], "o-", color="tab:blue", label="to exact")
+            ax.loglog(v[:-1], c["successive"], "s-", color="tab:red", label="successive")
+            y = c["successive"]
+            vv = v[:-1]
+        else:
+            ax.loglog(v, c["error"], "o-", color="tab:red", label=f"to {c['reference']}")
+            y = c["error"]
+            vv = v
+        fit = c["fit"]
+        ax.loglog(vv, fit["prefactor"] * vv ** fit["order"], "k:", lw=1,
+                  label=f"order {fit['order']:.2f} (expected {c['expected']:g})")
+        ax.set_xlabel(c["parameter"], fontsize=7)
+        ax.set_ylabel(f"max distance over T = {c['T']:g}", fontsize=7)
+        ax.set_title(name, fontsize=9)
+        ax.legend(fontsize=6)
+        del y
+    fig.suptitle(_case_title(res), fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def fig_histograms(raws: list[dict[str, Any]], path: Path) -> Path:
+    """Angle-criterion histograms (top) and cos theta1 histograms (bottom) overlaid, one column per case."""
+    plt = _plt()
+    raws = [r for r in raws if "models" in r]
+    fig, axes = plt.subplots(2, len(raws), figsize=(4.2 * len(raws), 6.0), squeeze=False)
+    for j, res in enumerate(raws):
+        rs = _rs(res)
+        for lab in _shown_models(res):
+            m = res["models"][lab]
+            st = _style(lab, rs)
+            phi = np.degrees(m["angles"]["phi"])
+            axes[0, j].hist(phi, bins=40, range=(0, 90), density=True, histtype="step", label=lab, **st)
+            axes[1, j].hist(m["orbit"]["cos_theta1"], bins=50, range=(-1, 1), density=True,
+                            histtype="step", label=lab, **st)
+        axes[0, j].set_xlabel("angle phi (degrees)")
+        axes[0, j].set_title(_case_title(res), fontsize=9)
+        axes[1, j].set_xlabel("cos theta1")
+        axes[0, j].legend(fontsize=6)
+        for name, ax in (("phi", axes[0, j]), ("cos_theta1", axes[1, j])):
+            ks = [(k, c["tests"].get(f"hist_{name}")) for k, c in res["comparisons"].items()
+                  if k.startswith("twin r=0.1 vs hinge")]
+            if ks and ks[0][1] is not None:
+                ax.text(0.02, 0.97, f"twin r=0.1 vs hinge: p = {ks[0][1]['p_value']:.2g}",
+                        transform=ax.transAxes, fontsize=7, va="top")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def fig_spectra(raws: list[dict[str, Any]], path: Path) -> Path:
+    """Power spectra of cos theta1 (top) and theta_dot1 (bottom) with batch error bands, one column per case."""
+    plt = _plt()
+    raws = [r for r in raws if "models" in r]
+    fig, axes = plt.subplots(2, len(raws), figsize=(4.2 * len(raws), 6.0), squeeze=False)
+    for j, res in enumerate(raws):
+        p = res["preset"]
+        rs = _rs(res)
+        for lab in _shown_models(res):
+            m = res["models"][lab]
+            st = _style(lab, rs)
+            for i, key in enumerate(stat.SPECTRA):
+                f, P = stat.batch_spectra(m["orbit"][key], m["orbit"]["h"], batch=p["spec_batch"],
+                                          nperseg=p["nperseg"])
+                mean = P.mean(axis=0)
+                se = P.std(axis=0, ddof=1) / math.sqrt(P.shape[0])
+                ax = axes[i, j]
+                ax.semilogy(f[1:], mean[1:], lw=1.0, label=lab, **st)
+                ax.fill_between(f[1:], np.maximum(mean - se, mean * 1e-3)[1:], (mean + se)[1:],
+                                color=st["color"], alpha=0.15, lw=0)
+        for i, key in enumerate(stat.SPECTRA):
+            axes[i, j].set_xlim(0, 0.5)
+            axes[i, j].set_xlabel("frequency (cycles per time unit)")
+            axes[i, j].set_ylabel(f"PSD of {key}")
+        axes[0, j].set_title(_case_title(res), fontsize=9)
+        axes[0, j].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def fig_rdependence(raws: list[dict[str, Any]], path: Path) -> Path:
+    """|difference to hinge| / error bar of each scalar statistic against r (twin filled, exact open)."""
+    plt = _plt()
+    raws = [r for r in raws if "r_dependence" in r]
+    fig, axes = plt.subplots(1, len(raws), figsize=(4.4 * len(raws), 3.6), squeeze=False)
+    markers = dict(zip(stat.SCALARS, "osD^v<>"))
+    for ax, res in zip(axes[0], raws):
+        for fam, fill in (("exact", "none"), ("twin", None)):
+            d = res["r_dependence"][fam]
+            if len(d["r"]) == 0:
+                continue
+            for k in d["distance"]:
+                z = np.abs(d["distance"][k]) / np.maximum(d["error"][k], 1e-300)
+                ax.plot(d["r"], z, marker=markers.get(k, "o"), ls="-" if fam == "twin" else ":",
+                        color=_COLORS[fam], mfc=fill if fill else _COLORS[fam], ms=4, lw=0.8,
+                        label=f"{fam}: {k}")
+        ax.axhline(1.96, color="0.5", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_xlabel("pin radius r")
+        ax.set_ylabel("|model - hinge| / error bar")
+        ax.set_title(_case_title(res), fontsize=9)
+    axes[0, -1].legend(fontsize=5, ncol=2, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def fig_softness(raws: list[dict[str, Any]], path: Path) -> Path:
+    """Softness sweep: closure residual, leading exponents and angles against tau, next to the potential model."""
+    plt = _plt()
+    raws = [r for r in raws if "softness" in r]
+    fig, axes = plt.subplots(len(raws), 3, figsize=(13.0, 3.4 * len(raws)), squeeze=False)
+    for i, res in enumerate(raws):
+        sf = res["softness"]
+        pts = sf["points"]
+        pot = sf["potential"]
+        tau = np.array([p["spec"]["solref"][0] for p in pts])
+        ax = axes[i, 0]
+        ax.loglog(tau, [p["residual_G_rms"] for p in pts], "o-", color="tab:red", label="twin: rms 3|F|/r")
+        ax.loglog(tau, [p["gap_max"] for p in pts], "s--", color="tab:orange", label="twin: max rod-end gap / R")
+        ax.axhline(pot["residual_G_rms"], color="tab:green", label="potential (21): rms |G|")
+        ax.set_xlabel("solref time constant tau")
+        ax.set_ylabel("closure residual")
+        ax.set_title(_case_title(res), fontsize=9)
+        ax.legend(fontsize=6)
+        ax = axes[i, 1]
+        E = np.array([p["exponents"][:6] for p in pts])
+        S = np.array([p["stderr"][:6] for p in pts])
+        for k in range(E.shape[1]):
+            ax.errorbar(tau, E[:, k], yerr=S[:, k], marker="o", ms=3, lw=0.8, capsize=2,
+                        color="tab:red" if k < 4 else "tab:orange", label="twin (12-D)" if k == 0 else None)
+        for k, lam in enumerate(pot["exponents"]):
+            ax.axhline(lam, color="tab:green", lw=0.6, ls="--", label="potential (21)" if k == 0 else None)
+        ax.set_xscale("log")
+        ax.set_ylim(-1.0, max(0.5, float(np.nanmax(E)) * 1.3))
+        ax.set_xlabel("solref time constant tau")
+        ax.set_ylabel("Lyapunov exponents (6 largest)")
+        ax.legend(fontsize=6)
+        ax = axes[i, 2]
+        ax.semilogx(tau, np.degrees([p["angle_stats"]["phi_min"] for p in pts]), "o-", color="tab:red",
+                    label="twin: min angle")
+        ax.semilogx(tau, np.degrees([p["angle_stats"]["phi_q01"] for p in pts]), "s--", color="tab:red",
+                    label="twin: 1 % quantile")
+        ax.axhline(np.degrees(pot["angle_stats"]["phi_min"]), color="tab:green", label="potential: min angle")
+        ax.set_ylim(bottom=0)
+        ax.set_xlabel("solref time constant tau")
+        ax.set_ylabel("angle phi (degrees)")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def case_figures(res: dict[str, Any], folder: Path) -> list[Path]:
+    """The figures of one case in ``folder``: compare_trajectory/convergence/histograms/spectra/rdependence/softness.png."""
+    return study_figures([res], folder)
+
+
+def study_figures(raws: list[dict[str, Any]], folder: Path) -> list[Path]:
+    """The figures of several cases (one panel or column per case) in ``folder``; returns the paths written."""
+    folder = Path(folder)
+    out = []
+    if any("trajectory" in r for r in raws):
+        out.append(fig_trajectory(raws, folder / "compare_trajectory.png"))
+    conv = [r for r in raws if "convergence" in r]
+    if conv:
+        out.append(fig_convergence(conv[0], folder / "compare_convergence.png"))
+    if any("models" in r for r in raws):
+        out.append(fig_histograms(raws, folder / "compare_histograms.png"))
+        out.append(fig_spectra(raws, folder / "compare_spectra.png"))
+        out.append(fig_rdependence(raws, folder / "compare_rdependence.png"))
+    if any("softness" in r for r in raws):
+        out.append(fig_softness(raws, folder / "compare_softness.png"))
+    return out

@@ -1,0 +1,175 @@
+"""Running the whole report: every section in order, results.json and the page written after each one."""
+
+from __future__ import annotations
+
+import datetime
+import functools
+import json
+import os
+import platform
+import sys
+import time
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from linkage.report.cache import ResultCache
+from linkage.report.config import Resolution, resolution
+from linkage.report.page import Section, missing_figures, write_page
+from linkage.report.sections import SECTIONS
+from linkage.report.tasks import Context
+
+FORMAT = "triple-linkage report v1"
+TITLE = "Chaos in three coupled rotators: the paper's figures, reproduced"
+
+
+@functools.cache
+def _versions() -> dict[str, str]:
+    from linkage.sweep.tasks import versions
+
+    return versions()
+
+
+def results_dict(sections: list[Section], res: Resolution, *, wall_s: float, started: str,
+                 complete: bool, cache: ResultCache | None = None) -> dict[str, Any]:
+    """Everything the report measured, JSON-ready: per section and item the status, figures,
+    table rows and numbers; ``numbers`` maps each item key to its numbers."""
+    from linkage.cli.common import jsonable
+
+    secs = []
+    numbers: dict[str, Any] = {}
+    for s in sections:
+        items = []
+        for it in s.items:
+            items.append({"key": it.key, "title": it.title, "status": it.status, "paper": it.paper,
+                          "figures": it.figures, "text": it.text,
+                          "rows": [r.__dict__ for r in it.rows], "numbers": it.numbers})
+            numbers[it.key] = it.numbers
+        secs.append({"key": s.key, "title": s.title, "status": s.status, "error": s.error,
+                     "wall_s": s.wall_s, "items": items})
+    return jsonable({
+        "format": FORMAT, "title": TITLE, "resolution": res.to_dict(), "started": started,
+        "wall_s": wall_s, "complete": complete, "host": platform.node(), "cpu_count": os.cpu_count(),
+        "versions": _versions(), "sections": secs, "numbers": numbers,
+        "cache": None if cache is None else {"hits": len(cache.hits), "computed": len(cache.misses)},
+    })
+
+
+def page_meta(res: Resolution, *, wall_s: float, started: str, complete: bool,
+              sections: list[Section]) -> dict[str, Any]:
+    """Header, facts and notes of the page."""
+    v = _versions()
+    status = {s.key: s.status for s in sections}
+    bad = [k for k, st in status.items() if st in ("failed", "missing", "partial")]
+    return {
+        "title": TITLE,
+        "subtitle": [
+            "S. P. Kuznetsov, *Chaos in three coupled rotators: from Anosov dynamics to hyperbolic "
+            "attractors*: the reduced equations (with the errata of `shared/paper/NOTES.md` applied) "
+            "and the MuJoCo twin of the Thurston–Weeks–MacKay–Hunt triple linkage, side by side "
+            "where a figure concerns the linkage.",
+            "All quantities are dimensionless, as in the paper: disk inertia 1, the disk centres on "
+            "the unit circle, time in the units of eq. (8) (τ of eq. (25) for the circuit models), "
+            "angles in radians (the angle histograms in degrees).",
+        ],
+        "facts": [
+            ("resolution", f"{res.name}" + (" (coarse sweeps, short runs)" if res.name == "quick" else "")),
+            ("wall time", f"{wall_s:.0f} s" + ("" if complete else " (interrupted: run again to resume)")),
+            ("started", started), ("machine", f"{platform.node()}, {os.cpu_count()} cores"),
+            ("versions", ", ".join(f"{k} {v[k]}" for k in ("triple-linkage", "numpy", "mujoco") if k in v)),
+            ("numbers", "[results.json](results.json)"),
+            ("video", "[linkage.mp4](linkage.mp4)" if status.get("video") in ("ok", "partial")
+             else "not rendered"),
+            ("sections not complete", ", ".join(bad) if bad else "none"),
+        ],
+        "notes": [
+            "Each figure shows what the paper's figure shows; below it, **Paper** is what the caption "
+            "and text state and the table puts the paper's statements beside our numbers "
+            "(every number is also in results.json). The sweeps' netCDF files are in `data/`.",
+        ],
+    }
+
+
+def build_report(out: str | os.PathLike, *, resolution_name: str = "quick", video: bool = True,
+                 progress: bool = True, fresh: bool = False, workers: int | None = None,
+                 scheduler: str | None = None, only: list[str] | None = None,
+                 log: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Compute the report into folder ``out``; returns the results dict (also in ``out/results.json``).
+
+    resolution_name : quick, full or tiny (:mod:`linkage.report.config`). video : render
+    ``linkage.mp4``. fresh : ignore the stored results of an earlier run (recompute all).
+    workers / scheduler : where the sweeps run (see :class:`Context`). only : section keys to
+    compute (default: all). An interrupted report keeps every finished computation in
+    ``out/.cache`` and ``out/data/*.parts``; running it again resumes.
+    """
+    res = resolution(resolution_name)
+    keys = [k for k, _ in SECTIONS]
+    if only is not None:
+        unknown = sorted(set(only) - set(keys))
+        if unknown:
+            raise ValueError(f"unknown report section(s) {', '.join(unknown)}; choose from {', '.join(keys)}")
+    if workers is not None and not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    outp = Path(out)
+    if outp.exists() and not outp.is_dir():
+        raise ValueError(f"--out {str(outp)!r} exists and is not a folder; give a folder name")
+    outp.mkdir(parents=True, exist_ok=True)
+    say = log or _stderr
+    cache = ResultCache(outp / ".cache", enabled=not fresh)
+    ctx = Context(out=outp, res=res, cache=cache, log=say, progress=progress, workers=workers,
+                  scheduler=scheduler, video=video)
+    ctx.fig_dir.mkdir(exist_ok=True)
+    started = datetime.datetime.now().isoformat(timespec="seconds")
+    t0 = time.perf_counter()
+    sections: list[Section] = []
+    complete = False
+    todo = [(k, fn) for k, fn in SECTIONS if only is None or k in only]
+    try:
+        for i, (key, fn) in enumerate(todo, start=1):
+            say(f"[report] ({i}/{len(todo)}) {key}")
+            ts = time.perf_counter()
+            try:
+                sec = fn(ctx)
+            except KeyboardInterrupt:
+                raise
+            except Exception as exc:
+                sec = Section(key, key, status="failed",
+                              error=f"{type(exc).__name__}: {exc}\n\n{traceback.format_exc()}")
+                say(f"[report] {key} FAILED: {type(exc).__name__}: {exc}")
+            sec.wall_s = time.perf_counter() - ts
+            if sec.status == "ok" and any(it.status != "ok" for it in sec.items):
+                sec.status = "partial"
+            sections.append(sec)
+            _write(outp, sections, res, t0, started, False, cache)
+            say(f"[report] {key}: {sec.status}, {sec.wall_s:.1f} s")
+        complete = True
+    finally:
+        ctx.close()
+        results = _write(outp, sections, res, t0, started, complete, cache)
+    lost = missing_figures(sections, outp)
+    if lost:
+        raise RuntimeError(f"the page references figures that were not written: {', '.join(lost)}")
+    say(f"[report] done in {results['wall_s']:.0f} s: {outp / 'index.md'}")
+    return results
+
+
+def _write(outp: Path, sections: list[Section], res: Resolution, t0: float, started: str,
+           complete: bool, cache: ResultCache) -> dict[str, Any]:
+    wall = time.perf_counter() - t0
+    results = results_dict(sections, res, wall_s=wall, started=started, complete=complete, cache=cache)
+    tmp = outp / f".results.json.{os.getpid()}.tmp"
+    tmp.write_text(json.dumps(results, indent=1) + "\n", encoding="utf-8")
+    os.replace(tmp, outp / "results.json")
+    write_page(sections, page_meta(res, wall_s=wall, started=started, complete=complete,
+                                   sections=sections), outp)
+    return results
+
+
+def _stderr(msg: str) -> None:
+    try:
+        from tqdm.auto import tqdm
+
+        tqdm.write(msg, file=sys.stderr)
+    except ImportError:  # pragma: no cover
+        print(msg, file=sys.stderr)

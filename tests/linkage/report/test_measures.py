@@ -1,0 +1,96 @@
+"""The report's own measures have the properties they claim (coverage, power share, eq. (17), transitions)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from linkage.report.sections import (
+    angle_verdict,
+    band_omega,
+    classify,
+    coverage,
+    cycle_onset,
+    is_uniform_rotation,
+    logistic_W,
+    power_share,
+    transition_mu,
+)
+
+
+def test_coverage_of_a_dense_sample_of_the_surface_is_one_and_of_a_point_is_small():
+    rng = np.random.default_rng(1)
+    th = rng.uniform(0, 2 * math.pi, size=(200_000, 3))
+    assert coverage(th) == 1.0
+    assert coverage(np.full((100, 3), 1.0)) < 0.01
+
+
+def test_power_share_separates_a_line_from_a_continuous_spectrum():
+    from scipy.signal import welch
+
+    rng = np.random.default_rng(2)
+    t = np.arange(2**16) * 0.1
+    _f, P_tone = welch(np.sin(0.9 * t) + 1e-3 * rng.normal(size=t.size), fs=10.0, nperseg=4096)
+    assert power_share(P_tone) > 0.95
+    # a flat (white) in-band spectrum: the strongest 2 % of the bins hold about 2 % (noise: a bit more)
+    assert 0.019 < power_share(np.ones(4097)) < 0.021
+    _f, P_noise = welch(rng.normal(size=t.size), fs=10.0, nperseg=4096)
+    assert power_share(P_noise) < 0.05
+    assert math.isnan(power_share(np.zeros(10)))
+
+
+def test_band_omega_of_a_step_spectrum():
+    om = np.linspace(0, 10, 1001)
+    P = np.where(om < 2.0, 1.0, 0.0)
+    assert abs(band_omega(om, P) - 2.0) < 0.05
+
+
+def test_uniform_rotation_and_cycle_onset():
+    t = np.linspace(0, 50, 501)[:, None]
+    w = math.sqrt(0.75 / 1.5)
+    th = w * t - 2 * math.pi * np.arange(3) / 3
+    X = np.hstack([th, np.full((501, 3), w)])
+    W = 0.5 * (X[:, 3:] ** 2).sum(axis=1)
+    assert abs(W[0] - 3 * 0.75 / (2 * 1.5)) < 1e-12      # W = 3 mu / (2 nu) on the uniform rotation
+    assert np.allclose(np.cos(th).sum(axis=1), 0.0)       # and it lies on the Schwarz surface
+    assert is_uniform_rotation(X, W)
+    Y = X.copy()
+    Y[:, 3] *= 1 + 0.1 * np.sin(t[:, 0])
+    assert not is_uniform_rotation(Y, 0.5 * (Y[:, 3:] ** 2).sum(axis=1))
+    mu = [0.4, 0.5, 0.6, 0.7]
+    assert cycle_onset(mu, [0.3, 0.4, 0.6, 0.7], [0.1, 0.1, 0.0, 1e-6]) == 0.6
+    assert cycle_onset(mu, [0.3, 0.4, 0.6, 0.7], [0.1, 0.0, 0.1, 0.0]) == 0.7
+    assert cycle_onset(mu, [0.3, 0.4, 0.6, 0.7], [0.1, 0.1, 0.1, 0.1]) is None
+
+
+def test_logistic_solves_eq17():
+    mu, nu, W0 = 0.12, 1.5, 5e-5
+    t = np.linspace(0.0, 200.0, 20001)
+    W = logistic_W(t, W0, mu, nu)
+    dW = np.gradient(W, t)
+    assert W[0] == W0
+    assert np.allclose(dW, 2 * (mu - 2 * nu * W) * W, atol=1e-7)
+    assert abs(W[-1] - mu / (2 * nu)) < 1e-9
+
+
+def test_transition_mu():
+    mu = np.array([0.1, 0.2, 0.3, 0.4, 0.5])
+    assert transition_mu(mu, np.array([0.2, 0.3, 0.2, 0.001, -0.002]), 0.015) == 0.4
+    # chaos to the end of the grid, or never chaotic: no transition
+    assert transition_mu(mu, np.full(5, 0.2), 0.015) is None
+    assert transition_mu(mu, np.zeros(5), 0.015) is None
+    # a window inside the chaotic range is not the end of chaos
+    assert transition_mu(mu, np.array([0.2, 0.0, 0.2, 0.0, 0.0]), 0.015) == 0.4
+
+
+def test_classify_counts_signs_with_a_tolerance():
+    assert classify(np.array([0.3, 0.01, -0.004, -0.5]), np.zeros(4)) == (1, 2, 1)
+    assert classify(np.array([0.3, 0.05, -0.5]), np.array([0.0, 0.02, 0.0])) == (1, 1, 1)
+    assert classify(np.array([-0.1, -0.2]), np.zeros(2)) == (0, 0, 2)
+
+
+def test_angle_verdict():
+    assert angle_verdict(10.0, 12.0) == "separated from zero"
+    assert angle_verdict(0.1, 0.5) == "reaches zero"
+    assert angle_verdict(3.0, 4.0) == "close to zero"
