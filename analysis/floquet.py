@@ -169,7 +169,7 @@ class FloquetResult:
         return float(e.max())
 
 
-def floquet(system: System, orbit: PeriodicOrbit, *, physical: bool = True) -> FloquetResult:
+def floquet_spectrum(system: System, orbit: PeriodicOrbit, *, physical: bool = True) -> FloquetResult:
     """Floquet multipliers of ``orbit`` from the monodromy matrix (``advance_tangent`` of one period).
 
     With ``physical=True`` the monodromy is restricted to the physical tangent space at ``x0``:
@@ -196,7 +196,7 @@ def floquet_exponents(system: System, x0: np.ndarray, T: float, *, dt: float | N
                       nsteps: int | None = None, wrap: Sequence[int] = (),
                       period: float = 2 * math.pi, t0: float = 0.0, physical: bool = True,
                       tol: float = 1e-10, maxiter: int = 40) -> FloquetResult:
-    """One call: refine the periodic orbit near ``(x0, T)`` (:func:`periodic_orbit`), then :func:`floquet`.
+    """One call: refine the periodic orbit near ``(x0, T)`` (:func:`periodic_orbit`), then :func:`floquet_spectrum`.
 
     Raises ``ValueError`` if Newton does not converge to ``tol``.
     """
@@ -205,7 +205,7 @@ def floquet_exponents(system: System, x0: np.ndarray, T: float, *, dt: float | N
     if not orb.converged:
         raise ValueError(f"no periodic orbit found near the guess: residual {orb.residual:.3g} > "
                          f"tol {tol:g} after {orb.iterations} Newton iterations; improve x0/T or raise tol")
-    return floquet(system, orb, physical=physical)
+    return floquet_spectrum(system, orb, physical=physical)
 
 
 def stability_threshold(leading_exponent: Callable[[float], float], lo: float, hi: float, *,

@@ -21,7 +21,9 @@ class LyapunovResult:
     Attributes
     ----------
     exponents : (k,) exponents in descending order of the Benettin frame (1/time units); the mean of
-        the segment estimates (equal to the estimate over the whole run).
+        the segment estimates (equal to the estimate over the whole run). ``-inf`` for a direction
+        the tangent map annihilates exactly (e.g. a constrained system whose tangent map includes
+        the projection, seen with ``physical=False``).
     stderr : (k,) standard error of the mean over the ``nseg`` independent consecutive segments
         (std with ddof=1 over sqrt(nseg)); NaN if fewer than 2 segments finished.
     segments : (nseg, k) the exponents estimated on each segment alone.
@@ -165,8 +167,9 @@ def lyapunov_spectrum(
         exps = st.exponents
     else:
         exps = finished.mean(axis=0)
-    stderr = (finished.std(axis=0, ddof=1) / math.sqrt(len(finished)) if len(finished) >= 2
-              else np.full(st.k, np.nan))
+    with np.errstate(invalid="ignore"):  # -inf exponents (annihilated directions) have no error bar
+        stderr = (finished.std(axis=0, ddof=1) / math.sqrt(len(finished)) if len(finished) >= 2
+                  else np.full(st.k, np.nan))
     return LyapunovResult(
         exponents=exps, stderr=stderr, segments=finished,
         running_t=np.array(rec_t), running=np.array(rec).reshape(len(rec), st.k),

@@ -55,6 +55,9 @@ class System(Protocol):
     trajectory(x, t, dt, nsamples, every) -> (nsamples, n) array
         The states after every ``every`` steps, ``nsamples`` of them, in one compiled call
         (``sample_orbit`` uses it when present; it must equal repeated ``advance``).
+    default_dt : float
+        The step (time units) that tools use when the caller gives none (the command line's
+        ``--dt`` default; 0.01 if absent).
     """
 
     name: str

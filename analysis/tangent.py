@@ -243,10 +243,10 @@ class LyapunovStepper:
         self.x, W, self.B = self.tmap.advance(self.x, self.t, self.dt, self.ortho_every, self.C, self.B)
         self.C, R = qr_positive(W)
         d = R.diagonal()
-        if d.min() <= 0:
-            raise ValueError(f"{self.system.name}: tangent vectors collapsed at t = {self.t:g}; "
-                             "reduce ortho_every")
-        logs = np.log(d)
+        with np.errstate(divide="ignore"):
+            # an exact 0 means the map annihilates that direction (e.g. a tangent map that
+            # includes the projection onto a constraint, seen in the full space): exponent -inf
+            logs = np.log(d)
         self.t = self.t + self.tau
         self.log_sum += logs
         self.elapsed += self.tau

@@ -7,8 +7,9 @@ floor and skybox) in the same poses, taken from one simulation of the twin, so p
 timed. Baseline: ``mujoco.Renderer`` with the model's default quality (shadows from both lights,
 floor reflection, skybox, ``offsamples`` = 4) and the scene's ``top`` camera: update_scene +
 render per frame. Ours: :class:`linkage.render.pipeline.VideoJob` (no shadows, reflections or
-skybox; 2x multisampling; decorations, side panel, P0 trace) composed and encoded to H.264 MP4,
-in the default number of processes and in one. The ratio is pipeline fps / baseline fps.
+skybox; anti-aliasing by the fxaa edge blend or 4x multisampling; decorations, side panel, P0
+trace) composed and encoded to H.264 MP4, in one process and in two; also the renderer alone.
+The ratio is pipeline fps / baseline fps, all measured in this run, interleaved.
 """
 
 from __future__ import annotations
@@ -43,12 +44,12 @@ def _baseline(model, qpos, width: int, height: int) -> float:
         return len(qpos) / (time.perf_counter() - t)
 
 
-def _renderer_only(model, qpos, width: int, height: int, scene, quality: str) -> float:
+def _renderer_only(model, qpos, width: int, height: int, scene, aa: str) -> float:
     import mujoco
 
     from linkage.render.renderer import FrameRenderer
 
-    with FrameRenderer(scene.model, width, height, quality=quality,
+    with FrameRenderer(scene.model, width, height, quality="fast", aa=aa,
                        camera=scene.camera("top", width / height)) as r:
         data = mujoco.MjData(r.model)
 
@@ -117,33 +118,42 @@ def main(argv: list[str] | None = None) -> int:
           f"shadowsize={q.shadowsize}")
     print(f"(physics, not timed below: {len(data) / t_sim:.1f} frames/s of simulation)")
 
-    nw = settings.n_workers()
-    variants = [
-        ("baseline: mujoco.Renderer, default quality (render only)",
-         lambda: _baseline(model, qpos, width, height)),
-        ("ours: FrameRenderer fast (render only, 1 process)",
-         lambda: _renderer_only(model, qpos, width, height, scene, "fast")),
-        ("ours: full pipeline (render+panel+encode), 1 process",
-         lambda: _pipeline(system, model, data, VideoSettings(**{**settings.__dict__, "workers": 1}))[0]),
-    ]
-    if nw > 1:
-        variants.append((f"ours: full pipeline (render+panel+encode), {nw} processes",
-                         lambda: _pipeline(system, model, data, settings)[0]))
+    nw = max(2, settings.n_workers())
+
+    def pipe(**kw):
+        return lambda: _pipeline(system, model, data, VideoSettings(**{**settings.__dict__, **kw}))[0]
+
+    nbase = min(len(qpos), 30)  # the baseline is slow: fewer frames, same poses
+    variants = {
+        "base": ("baseline: mujoco.Renderer, default quality, render only",
+                 lambda: _baseline(model, qpos[:nbase], width, height)),
+        "r_fxaa": (f"ours: FrameRenderer fast + fxaa, render only, {width}x{height} view",
+                   lambda: _renderer_only(model, qpos, width, height, scene, "fxaa")),
+        "r_msaa": (f"ours: FrameRenderer fast + 4x msaa, render only, {width}x{height} view",
+                   lambda: _renderer_only(model, qpos, width, height, scene, "msaa")),
+        "p_panel": ("ours: pipeline (render+panel+encode MP4), fxaa, 1 process", pipe(workers=1)),
+        "p_nopanel": ("ours: pipeline --no-panel (full-frame view), fxaa, 1 process",
+                      pipe(workers=1, panel=False)),
+        "p_msaa": ("ours: pipeline, 4x msaa, 1 process", pipe(workers=1, aa="msaa")),
+        "p_par": (f"ours: pipeline, fxaa, {nw} processes", pipe(workers=nw)),
+    }
     # interleaved repeats, so that a change of the machine's load hits every variant alike
-    runs: dict[str, list[float]] = {name: [] for name, _ in variants}
+    runs: dict[str, list[float]] = {k: [] for k in variants}
     for _ in range(max(1, args.repeat)):
-        for name, fn in variants:
-            runs[name].append(fn())
-    med = {name: statistics.median(v) for name, v in runs.items()}
-    for name, v in med.items():
-        spread = f"(runs: {', '.join(f'{x:.1f}' for x in runs[name])})"
-        print(f"  {name:58s} {v:7.1f} fps  {spread}")
-    names = list(med)
-    base, serial = med[names[0]], med[names[2]]
-    par = med[names[3]] if nw > 1 else serial
-    best = max(serial, par)
-    print(f"ratio (our pipeline / MuJoCo default renderer): {best / base:.1f}x "
-          f"(target >= 5x); 1 process: {serial / base:.1f}x")
+        for k, (_name, fn) in variants.items():
+            runs[k].append(fn())
+    med = {k: statistics.median(v) for k, v in runs.items()}
+    for k, (name, _fn) in variants.items():
+        spread = ", ".join(f"{x:.1f}" for x in runs[k])
+        print(f"  {name:62s} {med[k]:7.1f} fps  ({spread})")
+    base = med["base"]
+    auto = settings.n_workers()
+    ours = med["p_panel"] if auto == 1 else med["p_par"]
+    print(f"ratio, our pipeline as `linkage render` runs it by default here ({auto} process(es), "
+          f"fxaa, panel) / MuJoCo's default renderer: {ours / base:.1f}x (target >= 5x)")
+    print(f"       --no-panel (a {width}x{height} 3-D view like the baseline's): "
+          f"{med['p_nopanel'] / base:.1f}x; 4x msaa: {med['p_msaa'] / base:.1f}x; "
+          f"{nw} processes: {med['p_par'] / base:.1f}x")
     return 0
 
 

@@ -19,6 +19,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "report": ("report_cmd", "the paper's figures, reduced equations and twin side by side: page, JSON, video"),
     "lyapunov": ("lyapunov_cmd", "Lyapunov spectrum (Benettin/QR), physical or full space, with error bars"),
     "angles": ("angles_cmd", "angle criterion of hyperbolicity: statistics and histogram of phi"),
+    "compare": ("compare_cmd", "twin versus exact and hinge: trajectories, convergence orders, statistics, softness"),
 }
 
 

@@ -52,11 +52,15 @@ def register(p: argparse.ArgumentParser) -> None:
     g.add_argument("--trace", type=finite_float, default=30.0,
                    help="model time covered by the trace of P0; 0 for none (default: %(default)s)")
     g.add_argument("--quality", choices=("fast", "default"), default="fast",
-                   help="fast: no shadows/reflections, 2x multisampling; default: MuJoCo's own "
-                        "settings (much slower in software) (default: %(default)s)")
+                   help="fast: no shadows, reflections or skybox; default: MuJoCo's own settings "
+                        "(much slower in software) (default: %(default)s)")
+    g.add_argument("--aa", choices=("fxaa", "msaa", "none"), default="fxaa",
+                   help="anti-aliasing with --quality fast: fxaa = a cheap edge blend after "
+                        "rendering, msaa = 4x multisampling (about twice the rendering time in "
+                        "software), none (default: %(default)s)")
     g.add_argument("--workers", type=int, default=None,
-                   help="rendering processes (default: 2 on a 2+ core machine for clips of 48+ "
-                        "frames, else 1)")
+                   help="rendering processes (default: min(4, cores/2) on 4+ cores for clips of "
+                        "48+ frames, else 1)")
     g.add_argument("--seed", type=int, default=0, help="seed of the initial state (default: 0)")
     g.add_argument("--crf", type=finite_float, default=20.0,
                    help="x264 constant rate factor, lower = better (default: %(default)s)")
@@ -75,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     w, h = args.size
     settings = VideoSettings(width=w, height=h, fps=args.fps, seconds=args.seconds, speed=args.speed,
                              start=args.start, panel=args.panel, camera=args.camera,
-                             quality=args.quality, workers=args.workers, trace=args.trace,
+                             quality=args.quality, aa=args.aa, workers=args.workers, trace=args.trace,
                              seed=args.seed, crf=args.crf).check()
     try:
         select_backend()

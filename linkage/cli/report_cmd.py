@@ -43,7 +43,7 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-video", dest="video", action="store_false", help="do not render linkage.mp4")
     p.add_argument("--only", default=None, metavar="KEYS",
                    help=f"comma-separated sections to compute: {', '.join(k for k, _ in SECTIONS)}")
-    p.add_argument("--fresh", action="store_true", help="recompute everything (ignore DIR/.cache)")
+    p.add_argument("--fresh", action="store_true", help="recompute everything (ignore DIR/.cache and the stored sweep points)")
     p.add_argument("--workers", type=_positive_int, default=None,
                    help="worker processes of the local Dask cluster of the sweeps (default: one "
                         "in-process worker for --quick, one process per core for --full)")

@@ -69,7 +69,7 @@ def register(p: argparse.ArgumentParser) -> None:
                    default=QUANTITY_SETTINGS["lyapunov"]["ortho_every"],
                    help="lyapunov, angles: steps between QR re-orthonormalisations (default: %(default)s)")
     s.add_argument("--bins", type=_positive_int, default=QUANTITY_SETTINGS["angles"]["bins"],
-                   help="angles: histogram bins over [0, 90] degrees (default: %(default)s)")
+                   help="angles: histogram bins over [0, pi/2] (default: %(default)s)")
     add_run_options(p, dt=None, T=COMMON_SETTINGS["T"],
                     transient=COMMON_SETTINGS["transient"])
 

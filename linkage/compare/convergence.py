@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any
 
@@ -102,7 +103,7 @@ def convergence_study(name: str, torque: str, mu: float, nu: float, x_hinge: np.
         else:
             ref = sample_states(spec("exact", r=R_TWIN), torque, mu, nu, x_hinge, T=T, h=h)
     err = np.array([state_distance(X, ref).max() for X in runs])
-    succ = np.array([state_distance(a, b).max() for a, b in zip(runs[:-1], runs[1:])])
+    succ = np.array([state_distance(a, b).max() for a, b in itertools.pairwise(runs)])
     if name == "timestep_tied":
         fit = observed_order(vals[:-1], succ)
     else:

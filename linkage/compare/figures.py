@@ -81,6 +81,8 @@ def fig_trajectory(raws: list[dict[str, Any]], path: Path) -> Path:
 def fig_convergence(res: dict[str, Any], path: Path) -> Path:
     """Log-log error against each convergence parameter, with the fitted observed order."""
     plt = _plt()
+    from matplotlib.ticker import NullFormatter
+
     cs = res["convergence"]
     fig, axes = plt.subplots(1, len(cs), figsize=(3.4 * len(cs), 3.3), squeeze=False)
     for ax, (name, c) in zip(axes[0], cs.items()):
@@ -88,11 +90,9 @@ def fig_convergence(res: dict[str, Any], path: Path) -> Path:
         if name == "timestep_tied":
             ax.loglog(v, c["error"], "o-", color="tab:blue", label="to exact")
             ax.loglog(v[:-1], c["successive"], "s-", color="tab:red", label="successive")
-            y = c["successive"]
             vv = v[:-1]
         else:
             ax.loglog(v, c["error"], "o-", color="tab:red", label=f"to {c['reference']}")
-            y = c["error"]
             vv = v
         fit = c["fit"]
         ax.loglog(vv, fit["prefactor"] * vv ** fit["order"], "k:", lw=1,
@@ -101,7 +101,7 @@ def fig_convergence(res: dict[str, Any], path: Path) -> Path:
         ax.set_ylabel(f"max distance over T = {c['T']:g}", fontsize=7)
         ax.set_title(name, fontsize=9)
         ax.legend(fontsize=6)
-        del y
+        ax.xaxis.set_minor_formatter(NullFormatter())
     fig.suptitle(_case_title(res), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -201,46 +201,56 @@ def fig_rdependence(raws: list[dict[str, Any]], path: Path) -> Path:
 
 
 def fig_softness(raws: list[dict[str, Any]], path: Path) -> Path:
-    """Softness sweep: closure residual, leading exponents and angles against tau, next to the potential model."""
+    """Softness sweeps: closure residual, leading exponents and smallest angle against tau, next to the potential model.
+
+    Circles: solref (tau, 1) (critically damped closure); triangles: solref (tau, 1/tau) (closure of
+    natural frequency 1, weakly damped). Green: the potential model (21) at the same mu.
+    """
     plt = _plt()
     raws = [r for r in raws if "softness" in r]
-    fig, axes = plt.subplots(len(raws), 3, figsize=(13.0, 3.4 * len(raws)), squeeze=False)
+    fig, axes = plt.subplots(len(raws), 3, figsize=(13.0, 3.5 * len(raws)), squeeze=False)
     for i, res in enumerate(raws):
         sf = res["softness"]
-        pts = sf["points"]
         pot = sf["potential"]
-        tau = np.array([p["spec"]["solref"][0] for p in pts])
-        ax = axes[i, 0]
-        ax.loglog(tau, [p["residual_G_rms"] for p in pts], "o-", color="tab:red", label="twin: rms 3|F|/r")
-        ax.loglog(tau, [p["gap_max"] for p in pts], "s--", color="tab:orange", label="twin: max rod-end gap / R")
-        ax.axhline(pot["residual_G_rms"], color="tab:green", label="potential (21): rms |G|")
-        ax.set_xlabel("solref time constant tau")
-        ax.set_ylabel("closure residual")
-        ax.set_title(_case_title(res), fontsize=9)
-        ax.legend(fontsize=6)
-        ax = axes[i, 1]
-        E = np.array([p["exponents"][:6] for p in pts])
-        S = np.array([p["stderr"][:6] for p in pts])
-        for k in range(E.shape[1]):
-            ax.errorbar(tau, E[:, k], yerr=S[:, k], marker="o", ms=3, lw=0.8, capsize=2,
-                        color="tab:red" if k < 4 else "tab:orange", label="twin (12-D)" if k == 0 else None)
+        ok = [p for p in sf["points"] if "failed" not in p]
+        series = [("damped", "o", [p for p in ok if p["spec"]["solref"][1] == 1.0]),
+                  ("spring", "^", [p for p in ok if p["spec"]["solref"][1] != 1.0])]
+        for name, mk, pts in series:
+            if not pts:
+                continue
+            pts = sorted(pts, key=lambda p: p["spec"]["solref"][0])
+            tau = np.array([p["spec"]["solref"][0] for p in pts])
+            lab = "solref (tau, 1)" if name == "damped" else "solref (tau, 1/tau)"
+            axes[i, 0].loglog(tau, [p["residual_G_rms"] for p in pts], marker=mk, ls="-", color="tab:red",
+                              label=f"twin {lab}: rms 3|F|/r")
+            axes[i, 0].loglog(tau, [p["gap_max"] for p in pts], marker=mk, ls="--", color="tab:orange",
+                              label=f"twin {lab}: max gap / R")
+            E = np.array([p["exponents"][:6] for p in pts])
+            S = np.array([p["stderr"][:6] for p in pts])
+            for k in range(E.shape[1]):
+                axes[i, 1].errorbar(tau, E[:, k], yerr=S[:, k], marker=mk, ms=3, lw=0.8, capsize=2,
+                                    ls="-" if name == "damped" else ":",
+                                    color="tab:red" if k < 4 else "tab:orange",
+                                    label=f"twin {lab}" if k == 0 else None)
+            axes[i, 2].semilogx(tau, np.degrees([p["angle_stats"]["phi_min"] for p in pts]), marker=mk,
+                                ls="-" if name == "damped" else ":", color="tab:red",
+                                label=f"twin {lab}: smallest angle")
+        axes[i, 0].axhline(pot["residual_G_rms"], color="tab:green", label="potential (21): rms |G|")
         for k, lam in enumerate(pot["exponents"]):
-            ax.axhline(lam, color="tab:green", lw=0.6, ls="--", label="potential (21)" if k == 0 else None)
-        ax.set_xscale("log")
-        ax.set_ylim(-1.0, max(0.5, float(np.nanmax(E)) * 1.3))
-        ax.set_xlabel("solref time constant tau")
-        ax.set_ylabel("Lyapunov exponents (6 largest)")
-        ax.legend(fontsize=6)
-        ax = axes[i, 2]
-        ax.semilogx(tau, np.degrees([p["angle_stats"]["phi_min"] for p in pts]), "o-", color="tab:red",
-                    label="twin: min angle")
-        ax.semilogx(tau, np.degrees([p["angle_stats"]["phi_q01"] for p in pts]), "s--", color="tab:red",
-                    label="twin: 1 % quantile")
-        ax.axhline(np.degrees(pot["angle_stats"]["phi_min"]), color="tab:green", label="potential: min angle")
-        ax.set_ylim(bottom=0)
-        ax.set_xlabel("solref time constant tau")
-        ax.set_ylabel("angle phi (degrees)")
-        ax.legend(fontsize=6)
+            axes[i, 1].axhline(lam, color="tab:green", lw=0.6, ls="--", label="potential (21)" if k == 0 else None)
+        axes[i, 2].axhline(np.degrees(pot["angle_stats"]["phi_min"]), color="tab:green",
+                           label="potential (21): smallest angle")
+        axes[i, 0].set_ylabel("closure residual")
+        axes[i, 0].set_title(_case_title(res), fontsize=9)
+        E_all = [float(p["exponents"][0]) for p in ok] or [0.5]
+        axes[i, 1].set_xscale("log")
+        axes[i, 1].set_ylim(-1.0, max(0.5, max(E_all) * 1.3))
+        axes[i, 1].set_ylabel("Lyapunov exponents (6 largest)")
+        axes[i, 2].set_ylim(bottom=0)
+        axes[i, 2].set_ylabel("angle phi (degrees)")
+        for ax in axes[i]:
+            ax.set_xlabel("solref time constant tau")
+            ax.legend(fontsize=5)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

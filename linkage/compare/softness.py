@@ -9,10 +9,10 @@ import numpy as np
 import analysis
 from linkage.compare.common import DT_REDUCED, make_model, place_state, spec
 
-#: Loop-closure time constants tau (solref = (tau, 1)) of the sweep, stiff (the default 2e-3) to soft.
-TAUS = (0.002, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0)
 #: Engine timesteps that divide the sampling step DT_REDUCED (the sweep picks the largest <= tau / 2).
 TIMESTEPS = (1e-3, 2e-3, 4e-3, 5e-3, 1e-2)
+#: Bumped when the softness computation changes (part of the cache key of its points).
+SOFT_VERSION = 2
 #: The r of the swept twin.
 R_SOFT = 0.1
 
@@ -23,9 +23,13 @@ def timestep_for(tau: float) -> float:
     return max(ok) if ok else TIMESTEPS[0]
 
 
-def soft_spec(tau: float) -> dict[str, Any]:
-    """The twin of the sweep at time constant tau: full 12-D engine state (soft closure modes included)."""
-    return spec("twin", r=R_SOFT, solref=(float(tau), 1.0), dt=timestep_for(tau), gap_tol=0.5,
+def soft_spec(tau: float, dampratio: float = 1.0) -> dict[str, Any]:
+    """The twin of the sweep at solref = (tau, dampratio): full 12-D engine state (soft closure modes included).
+
+    MuJoCo's closure residual then obeys r'' + (2/tau) r' + r / (tau dampratio)^2 = (forcing): it
+    decays at the rate 1/tau and, for dampratio < 1, oscillates at about 1 / (tau dampratio).
+    """
+    return spec("twin", r=R_SOFT, solref=(float(tau), float(dampratio)), dt=timestep_for(tau), gap_tol=0.9,
                 full_state=True)
 
 
@@ -40,6 +44,17 @@ def softness_point(s: dict[str, Any], torque: str, mu: float, nu: float, x_hinge
     the rod-end gap / R; for the potential model G itself. Exponents and angles are unrestricted
     (the full state space: a soft closure is real dynamics, not a constraint).
     """
+    from linkage.twin import TwinInstabilityError
+
+    try:
+        return _point(s, torque, mu, nu, x_hinge, T_orbit=T_orbit, T_lyap=T_lyap, T_angles=T_angles,
+                      transient=transient)
+    except TwinInstabilityError as exc:  # the loops come apart: record it, it is a result too
+        return {"spec": s, "failed": str(exc)}
+
+
+def _point(s: dict[str, Any], torque: str, mu: float, nu: float, x_hinge: np.ndarray, *,
+           T_orbit: float, T_lyap: float, T_angles: float, transient: float) -> dict[str, Any]:
     system = make_model(s, torque, mu, nu)
     if s["model"] == "twin":
         x0 = system.lift(place_state(x_hinge, s["r"]))
@@ -57,7 +72,7 @@ def softness_point(s: dict[str, Any], torque: str, mu: float, nu: float, x_hinge
         gap = np.full(1, np.nan)
     xa = np.array(orb.X[-1])
     ly = analysis.lyapunov_spectrum(system, xa, dt=DT_REDUCED, T=T_lyap, ortho_every=10, physical=False,
-                                    nseg=10, tangent_transient=20.0, seed=0)
+                                    nseg=10, tangent_transient=50.0, seed=0)
     an = analysis.hyperbolicity_angles(system, np.array(ly.x_final), dt=DT_REDUCED, T=T_angles, every=10,
                                        forward_transient=40.0, backward_transient=40.0, physical=False,
                                        seed=0)
@@ -70,25 +85,47 @@ def softness_point(s: dict[str, Any], torque: str, mu: float, nu: float, x_hinge
     }
 
 
-def softness_answer(points: list[dict[str, Any]], potential: dict[str, Any]) -> dict[str, Any]:
-    """The answer of the sweep: does the minimum angle fall towards zero as tau grows?
+#: A run counts as hyperbolic if its smallest angle stays above this (radians, about 3 degrees) and
+#: its leading exponent is positive. The paper's hyperbolic cases have smallest angles of 0.13-0.2 rad.
+PHI_HYPERBOLIC = 0.05
 
-    Compares the minimum and 1 % quantile of the angles of the softest twin with those of the
-    stiffest and with the potential model's; a twin counts as hyperbolic at a point if its 1 %
-    angle quantile stays above 0.05 rad (about 3 degrees) and its leading exponent is positive.
+
+def _is_hyperbolic(p: dict[str, Any]) -> bool:
+    return bool(p["angle_stats"]["phi_min"] > PHI_HYPERBOLIC and p["exponents"][0] > 0)
+
+
+def softness_answer(points: list[dict[str, Any]], potential: dict[str, Any]) -> dict[str, Any]:
+    """The answer of the sweep: does the smallest angle fall towards zero as the closure softens?
+
+    ``points`` are :func:`softness_point` results of twins with solref (tau, 1) (the ``damped``
+    series, stiff to soft) and (tau, 1/tau) (the ``spring`` series: undamped-like closure of
+    natural frequency 1, the potential model's scale). A point is hyperbolic if its smallest
+    angle exceeds :data:`PHI_HYPERBOLIC` and its leading exponent is positive. ``breaks``: the
+    stiffest damped point is hyperbolic and some softer one is not; ``tau_break``: the smallest
+    such tau. Points whose loops came apart (``failed``) are listed in ``failed`` and left out.
     """
-    taus = [p["spec"]["solref"][0] for p in points]
-    q01 = [p["angle_stats"]["phi_q01"] for p in points]
-    pmin = [p["angle_stats"]["phi_min"] for p in points]
-    lam1 = [float(p["exponents"][0]) for p in points]
-    hyper = [bool(q > 0.05 and lam > 0) for q, lam in zip(q01, lam1)]
-    pot_h = bool(potential["angle_stats"]["phi_q01"] > 0.05 and potential["exponents"][0] > 0)
+    failed = [list(p["spec"]["solref"]) for p in points if "failed" in p]
+    ok = [p for p in points if "failed" not in p]
+    series = {}
+    for name, sel in (("damped", lambda z: z == 1.0), ("spring", lambda z: z != 1.0)):
+        pts = sorted((p for p in ok if sel(p["spec"]["solref"][1])), key=lambda p: p["spec"]["solref"][0])
+        series[name] = {
+            "tau": [p["spec"]["solref"][0] for p in pts], "dampratio": [p["spec"]["solref"][1] for p in pts],
+            "phi_min": [p["angle_stats"]["phi_min"] for p in pts],
+            "phi_q01": [p["angle_stats"]["phi_q01"] for p in pts],
+            "lambda1": [float(p["exponents"][0]) for p in pts],
+            "closure_exponent": [float(p["exponents"][4]) for p in pts],
+            "residual_G_rms": [p["residual_G_rms"] for p in pts],
+            "hyperbolic": [_is_hyperbolic(p) for p in pts],
+        }
+    d = series["damped"]
+    breaks = bool(d["hyperbolic"] and d["hyperbolic"][0] and not all(d["hyperbolic"]))
+    tau_break = next((t for t, h in zip(d["tau"], d["hyperbolic"]) if not h), None) if breaks else None
     return {
-        "tau": taus, "phi_min": pmin, "phi_q01": q01, "lambda1": lam1, "hyperbolic": hyper,
+        **series,
         "potential_phi_min": float(potential["angle_stats"]["phi_min"]),
         "potential_phi_q01": float(potential["angle_stats"]["phi_q01"]),
-        "potential_hyperbolic": pot_h,
-        "residual_G_rms": [p["residual_G_rms"] for p in points],
+        "potential_hyperbolic": _is_hyperbolic(potential),
         "potential_residual_G_rms": float(potential["residual_G_rms"]),
-        "breaks": bool(hyper[0] and not all(hyper)),
+        "breaks": breaks, "tau_break": tau_break, "failed": failed,
     }

@@ -10,8 +10,12 @@ from scipy import stats as sps
 from scipy.signal import welch
 
 import analysis
-from linkage.compare.common import DT_REDUCED, disk_part, label, make_model, start_state
+from linkage.compare.common import DT_REDUCED, disk_part, make_model, start_state
 
+#: Bumped when the statistics or tests change (part of the cache key of the comparisons).
+STAT_VERSION = 2
+#: Series longer than this are thinned (every k-th sample, the same k for both) before the block test.
+MAX_TEST_SAMPLES = 6000
 #: Significance level of every test and of the family-wise (Holm) verdict.
 ALPHA = 0.05
 #: Scalar statistics compared with their error bars (z-tests).
@@ -228,16 +232,28 @@ def angles_part(s: dict[str, Any], torque: str, mu: float, nu: float, x0: np.nda
             "lambda1_adjoint": res.lambda1_adjoint, "h": DT_REDUCED * every, "physical": bool(physical)}
 
 
-def summarize(orbit: dict[str, Any], lyap: dict[str, Any], ang: dict[str, Any], *, nbatch: int = 10
-              ) -> dict[str, Any]:
-    """Each statistic of one model with its error bar: ``{name: [value, stderr]}`` plus angle statistics."""
+def n_batches(x: np.ndarray, *, most: int = 10, fewest: int = 4, span: float = 10.0) -> int:
+    """Batches for batch-means errors of the series x: each at least ``span`` autocorrelation times long.
+
+    Between ``fewest`` and ``most`` (fewer batches give a noisier error bar, shorter ones a biased one).
+    """
+    tau = analysis.integrated_autocorrelation_time(np.asarray(x, float))
+    return int(min(most, max(fewest, len(x) // max(1, math.ceil(span * tau)))))
+
+
+def summarize(orbit: dict[str, Any], lyap: dict[str, Any], ang: dict[str, Any]) -> dict[str, Any]:
+    """Each statistic of one model with its error bar: ``{name: [value, stderr]}`` plus angle statistics.
+
+    W: mean and standard deviation with batch-means errors (:func:`n_batches`); exponents: the
+    standard error over the Lyapunov run's segments; phi_mean: batch means of the angle series.
+    """
     out: dict[str, Any] = {}
-    W = analysis.series_statistics(orbit["W"], nbatch)
+    W = analysis.series_statistics(orbit["W"], n_batches(orbit["W"]))
     out["W_mean"] = [W["mean"], W["mean_err"]]
     out["W_std"] = [W["std"], W["std_err"]]
     for i in range(min(4, len(lyap["exponents"]))):
         out[f"lambda{i + 1}"] = [float(lyap["exponents"][i]), float(lyap["stderr"][i])]
-    pm = analysis.batch_means(ang["phi"], nbatch)
+    pm = analysis.batch_means(ang["phi"], n_batches(ang["phi"]))
     out["phi_mean"] = [pm.value, pm.stderr]
     out["phi_min"] = float(ang["stats"]["phi_min"])
     out["phi_q01"] = float(ang["stats"]["phi_q01"])
@@ -264,9 +280,11 @@ def compare_models(a: dict[str, Any], b: dict[str, Any], *, spectrum_batch: int,
             t["agree"] = None if t["p_value"] is None else bool(t["p_value"] > ALPHA)
             tests[k] = t
     for k in DISTRIBUTIONS:
-        xa = a["angles"]["phi"] if k == "phi" else a["orbit"][k]
-        xb = b["angles"]["phi"] if k == "phi" else b["orbit"][k]
-        t = block_permutation_test(xa, xb, n_perm=n_perm, seed=seed)
+        xa = np.asarray(a["angles"]["phi"] if k == "phi" else a["orbit"][k], float)
+        xb = np.asarray(b["angles"]["phi"] if k == "phi" else b["orbit"][k], float)
+        thin = max(1, math.ceil(max(xa.size, xb.size) / MAX_TEST_SAMPLES))
+        t = block_permutation_test(xa[::thin], xb[::thin], n_perm=n_perm, seed=seed)
+        t["thin"] = thin
         t["agree"] = bool(t["p_value"] > ALPHA)
         tests[f"hist_{k}"] = t
     for k in SPECTRA:

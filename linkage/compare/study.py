@@ -30,7 +30,9 @@ class Preset:
     reduced models separately (``*_twin``, ``*_reduced``). transient : time before the orbit is
     recorded (from the hinge attractor point placed on the model's surface). spec_batch, nperseg :
     samples per spectrum batch and per Welch segment (sampling step 0.2). n_perm : permutations of
-    the tests. taus : solref time constants of the softness sweep; soft_* : its run lengths.
+    the tests. taus : solref time constants of the softness sweep at dampratio 1 (critically damped
+    closure); spring_taus : time constants of the second sweep at dampratio 1/tau (closure of
+    natural frequency 1, weakly damped); soft_* : their run lengths.
     """
 
     name: str
@@ -50,6 +52,7 @@ class Preset:
     nperseg: int
     n_perm: int
     taus: tuple[float, ...]
+    spring_taus: tuple[float, ...]
     soft_orbit_T: float
     soft_lyap_T: float
     soft_angles_T: float
@@ -64,20 +67,20 @@ PRESETS = {
     "smoke": Preset("smoke", traj_T=5.0, traj_r=(0.1,), conv_T=2.0, twin_r=(0.1,), exact_r=(0.1,),
                     orbit_T_twin=24.0, orbit_T_reduced=24.0, lyap_T_twin=4.0, lyap_T_reduced=4.0,
                     angles_T_twin=4.0, angles_T_reduced=4.0, transient=2.0, spec_batch=40, nperseg=32,
-                    n_perm=49, taus=(0.1, 1.0), soft_orbit_T=4.0, soft_lyap_T=4.0, soft_angles_T=2.0),
+                    n_perm=49, taus=(0.1, 1.0), spring_taus=(), soft_orbit_T=4.0, soft_lyap_T=4.0, soft_angles_T=2.0),
     # minutes on 2 cores
     "quick": Preset("quick", traj_T=100.0, traj_r=(0.1, 0.05), conv_T=10.0, twin_r=(0.1, 0.05),
                     exact_r=(0.1, 0.05), orbit_T_twin=300.0, orbit_T_reduced=1000.0, lyap_T_twin=120.0,
                     lyap_T_reduced=500.0, angles_T_twin=40.0, angles_T_reduced=200.0, transient=50.0,
-                    spec_batch=300, nperseg=150, n_perm=499, taus=(0.01, 0.1, 1.0, 3.0),
+                    spec_batch=300, nperseg=150, n_perm=499, taus=(0.01, 0.1, 1.0, 3.0), spring_taus=(10.0,),
                     soft_orbit_T=100.0, soft_lyap_T=60.0, soft_angles_T=30.0),
     # the study of docs/compare.md (about an hour of one core per parameter set)
     "full": Preset("full", traj_T=300.0, traj_r=(0.2, 0.1, 0.05), conv_T=10.0, twin_r=(0.2, 0.1, 0.05),
                    exact_r=(0.2, 0.1, 0.05, 0.025), orbit_T_twin=1500.0, orbit_T_reduced=5000.0,
-                   lyap_T_twin=400.0, lyap_T_reduced=2000.0, angles_T_twin=120.0, angles_T_reduced=400.0,
+                   lyap_T_twin=400.0, lyap_T_reduced=2000.0, angles_T_twin=150.0, angles_T_reduced=400.0,
                    transient=50.0, spec_batch=1000, nperseg=500, n_perm=999,
-                   taus=(0.002, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0), soft_orbit_T=300.0,
-                   soft_lyap_T=200.0, soft_angles_T=80.0),
+                   taus=(0.002, 0.01, 0.03, 0.1, 0.3, 1.0, 2.0, 3.0, 5.0), spring_taus=(3.0, 10.0, 30.0),
+                   soft_orbit_T=300.0, soft_lyap_T=300.0, soft_angles_T=200.0),
 }
 #: Seed of the common initial point and its transient on the hinge attractor.
 SEED = 0
@@ -146,7 +149,7 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
     if "statistics" in parts:
         n_parts += 3 * len(specs) + (len(specs) - 1) + sum(1 for r in p.twin_r if r in p.exact_r)
     if "softness" in parts:
-        n_parts += len(p.taus) + 1
+        n_parts += len(p.taus) + len(p.spring_taus) + 1
     prog.add(n_parts)
 
     def part(name: str, settings: dict[str, Any], fn, what: str):
@@ -197,7 +200,7 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
         comparisons = {}
         for a, b in pairs:
             c_set = {"a": models[a]["settings"], "b": models[b]["settings"], "n_perm": p.n_perm,
-                     "spec_batch": p.spec_batch, "nperseg": p.nperseg}
+                     "spec_batch": p.spec_batch, "nperseg": p.nperseg, "version": stat.STAT_VERSION}
             comparisons[f"{a} vs {b}"] = part("comparison", c_set, lambda a=a, b=b: stat.compare_models(
                 models[a], models[b], spectrum_batch=p.spec_batch, nperseg=p.nperseg, n_perm=p.n_perm),
                 f"{a} vs {b}")
@@ -209,12 +212,13 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
         pts = []
         s_set = {"T_orbit": p.soft_orbit_T, "T_lyap": p.soft_lyap_T, "T_angles": p.soft_angles_T,
                  "transient": p.transient}
-        for tau in p.taus:
-            s = soft.soft_spec(tau)
-            pts.append(part("softness", {"spec": s, **s_set}, lambda s=s: soft.softness_point(
-                s, torque, mu, nu, x_h, **s_set), f"softness tau={tau:g}"))
+        s_key = {**s_set, "version": soft.SOFT_VERSION}
+        for tau, zeta in [(t, 1.0) for t in p.taus] + [(t, 1.0 / t) for t in p.spring_taus]:
+            s = soft.soft_spec(tau, zeta)
+            pts.append(part("softness", {"spec": s, **s_key}, lambda s=s: soft.softness_point(
+                s, torque, mu, nu, x_h, **s_set), f"softness solref=({tau:g}, {zeta:.3g})"))
         ps = spec("potential")
-        pot = part("softness", {"spec": ps, **s_set}, lambda: soft.softness_point(
+        pot = part("softness", {"spec": ps, **s_key}, lambda: soft.softness_point(
             ps, torque, mu, nu, x_h, **s_set), "softness: potential model")
         res["softness"] = {"points": pts, "potential": pot, "answer": soft.softness_answer(pts, pot)}
     res["wall_s"] = time.perf_counter() - t_start
@@ -265,12 +269,15 @@ def compact(res: dict[str, Any]) -> dict[str, Any]:
         sf = res["softness"]
         out["softness"] = {
             "answer": sf["answer"],
-            "points": [{"tau": pt["spec"]["solref"][0], "timestep": pt["spec"]["dt"],
+            "points": [{"tau": pt["spec"]["solref"][0], "dampratio": pt["spec"]["solref"][1],
+                        "timestep": pt["spec"]["dt"],
                         "residual_G_rms": pt["residual_G_rms"], "gap_max": pt["gap_max"],
                         "exponents": pt["exponents"][:5], "stderr": pt["stderr"][:5],
                         "constraint_exponent": float(pt["exponents"][4]),
                         "phi_min": pt["angle_stats"]["phi_min"], "phi_q01": pt["angle_stats"]["phi_q01"]}
-                       for pt in sf["points"]],
+                       for pt in sf["points"] if "failed" not in pt],
+            "failed": [{"solref": pt["spec"]["solref"], "error": pt["failed"]} for pt in sf["points"]
+                       if "failed" in pt],
             "potential": {"residual_G_rms": sf["potential"]["residual_G_rms"],
                           "exponents": sf["potential"]["exponents"],
                           "stderr": sf["potential"]["stderr"],
@@ -295,17 +302,25 @@ def verdicts(res: dict[str, Any]) -> dict[str, Any]:
         v["r_match"] = {f: d["r_match"] for f, d in res["r_dependence"].items()}
     if "softness" in res:
         a = res["softness"]["answer"]
-        v["softness"] = ("hyperbolicity breaks as the closure softens" if a["breaks"] else
-                         "hyperbolicity survives every softness of the sweep "
-                         f"(tau up to {max(a['tau']):g}; smallest angle "
-                         f"{min(a['phi_min']):.3f} rad)")
+        d = a["damped"]
+        pot = "hyperbolic" if a["potential_hyperbolic"] else "not hyperbolic"
+        if a["breaks"]:
+            v["softness"] = (f"hyperbolicity breaks as the closure softens: smallest angle "
+                             f"{min(d['phi_min']):.3f} rad, first at solref tau = {a['tau_break']:g} "
+                             f"(potential model at this mu: {pot}, smallest angle "
+                             f"{a['potential_phi_min']:.3f} rad)")
+        else:
+            v["softness"] = (f"hyperbolicity survives every softness of the sweep (tau up to "
+                             f"{max(d['tau']) if d['tau'] else float('nan'):g}; smallest angle "
+                             f"{min(d['phi_min']) if d['phi_min'] else float('nan'):.3f} rad; potential "
+                             f"model at this mu: {pot}, smallest angle {a['potential_phi_min']:.3f} rad)")
     return v
 
 
 def run_comparison(torque: str = "self", mu: float = 0.06, nu: float = PAPER_NU,
                    out_dir: str | Path | None = None, quick: bool = True, *,
-                   preset: str | None = None, cache_dir: str | Path | None = None, parts=PARTS,
-                   progress: bool = False, bar: Any = None) -> dict[str, Any]:
+                   preset: str | None = None, cache_dir: str | Path | None = None, use_cache: bool = True,
+                   parts=PARTS, progress: bool = False, bar: Any = None) -> dict[str, Any]:
     """Compare the twin with the exact and hinge models at one parameter set; optionally write a report.
 
     Parameters
@@ -316,6 +331,7 @@ def run_comparison(torque: str = "self", mu: float = 0.06, nu: float = PAPER_NU,
         ``preset`` names one explicitly (``"smoke"``, ``"quick"``, ``"full"``) and wins.
     cache_dir : where finished parts are kept (default ``out_dir/cache`` when out_dir is given,
         else nothing is kept); a rerun with the same settings reads them back instead of computing.
+        ``use_cache=False`` keeps nothing on disk.
     parts : subset of ``("trajectory", "convergence", "statistics", "softness")``.
     progress : show a progress bar on stderr (or pass your own tqdm-like ``bar``).
 
@@ -336,7 +352,7 @@ def run_comparison(torque: str = "self", mu: float = 0.06, nu: float = PAPER_NU,
         raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {name!r}")
     if cache_dir is None and out_dir is not None:
         cache_dir = Path(out_dir) / "cache"
-    cache = PartCache(cache_dir)
+    cache = PartCache(cache_dir if use_cache else None)
     own_bar = None
     if bar is None and progress:
         from tqdm.auto import tqdm
@@ -362,8 +378,8 @@ def run_comparison(torque: str = "self", mu: float = 0.06, nu: float = PAPER_NU,
 
 
 def run_paper_study(out_dir: str | Path | None = None, quick: bool = False, *, preset: str | None = None,
-                    cache_dir: str | Path | None = None, cases=PAPER_CASES, softness_torque: str = "self",
-                    progress: bool = False, bar: Any = None) -> dict[str, Any]:
+                    cache_dir: str | Path | None = None, use_cache: bool = True, cases=PAPER_CASES,
+                    softness_torque: str = "self", progress: bool = False, bar: Any = None) -> dict[str, Any]:
     """The study of docs/compare.md: :func:`run_case` at the paper's four parameter sets (nu = 1.5).
 
     Trajectory and convergence parts at every case, statistics at every case, the softness sweep
@@ -375,7 +391,7 @@ def run_paper_study(out_dir: str | Path | None = None, quick: bool = False, *, p
         raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {name!r}")
     if cache_dir is None and out_dir is not None:
         cache_dir = Path(out_dir) / "cache"
-    cache = PartCache(cache_dir)
+    cache = PartCache(cache_dir if use_cache else None)
     own_bar = None
     if bar is None and progress:
         from tqdm.auto import tqdm

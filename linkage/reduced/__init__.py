@@ -32,8 +32,9 @@ def make_reduced(name: str, **params: Any) -> ReducedSystem:
       default 0.3 (Fig. 2).
     - ``r``, ``R`` (exact): pin radius and rod length, default 0.1 and 1.
     - ``gamma`` (circuits): leak, default 0.05; ``Omega`` (circuit (27)): default 20.1062.
-    - Options: ``project`` (default True; constrained systems), ``drift_tol`` (1e-10),
-      ``on_drift`` (``"raise"`` or ``"warn"``), ``input_tol`` (1e-6); see :class:`ReducedSystem`.
+    - Options: ``project`` and ``project_tangent`` (default True; constrained systems),
+      ``drift_tol`` (1e-10), ``on_drift`` (``"raise"`` or ``"warn"``), ``input_tol`` (1e-6); see
+      :class:`ReducedSystem`.
     """
     from linkage.reduced.systems import make_system
 

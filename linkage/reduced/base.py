@@ -15,10 +15,12 @@ from linkage.reduced.layout import (
     DIMS,
     MODE_FREE,
     MODE_PROJECT,
+    MODE_PROJECT_STATE,
     MODE_RAISE,
     MODE_TRACK,
     NPAR,
     P_H3,
+    P_KIND,
 )
 
 
@@ -46,6 +48,10 @@ class ReducedSystem:
     name : registry name (``"hinge"``, ``"exact"``, ...). kind : system code (linkage.reduced.layout).
     pvec : (NPAR,) float parameter vector of the kernels. params : the JSON parameters (``params``).
     project : constrained systems only: project onto the constraint after each step (default True).
+    project_tangent : with ``project``, also map the tangent vectors by the linearised projection
+        (default True: they stay in the physical tangent space and the normal directions are
+        annihilated). False: the tangent vectors follow the unprojected RK4 step along the projected
+        orbit, so the full 6-D spectrum shows the paper's two neutral non-physical exponents.
         With ``project=False`` the residual max(|C|, |C_dot|) is checked after every step against
         ``drift_tol`` and ``on_drift`` says what happens when it is exceeded: ``"raise"``
         (:class:`ConstraintDriftError`) or ``"warn"`` (:class:`ConstraintDriftWarning`, and the
@@ -61,8 +67,8 @@ class ReducedSystem:
     state_names: tuple[str, ...] = ("theta1", "theta2", "theta3", "theta_dot1", "theta_dot2", "theta_dot3")
 
     def __init__(self, name: str, kind: int, pvec: np.ndarray, params: dict[str, Any], *,
-                 default_dt: float, project: bool = True, drift_tol: float = 1e-10,
-                 on_drift: str = "raise", input_tol: float = 1e-6) -> None:
+                 default_dt: float, project: bool = True, project_tangent: bool = True,
+                 drift_tol: float = 1e-10, on_drift: str = "raise", input_tol: float = 1e-6) -> None:
         self.name = name
         self.kind = int(kind)
         self.dim = DIMS[kind]
@@ -75,9 +81,11 @@ class ReducedSystem:
         p[: len(pvec)] = pvec
         if p[P_H3] == 0.0:
             p[P_H3] = 6e-6
+        p[P_KIND] = self.kind
         self._p = np.ascontiguousarray(p, dtype=np.float64)
-        if not isinstance(project, (bool, np.bool_)):
-            raise TypeError(f"project must be True or False, got {project!r}")
+        for nm, v in (("project", project), ("project_tangent", project_tangent)):
+            if not isinstance(v, (bool, np.bool_)):
+                raise TypeError(f"{nm} must be True or False, got {v!r}")
         if not (isinstance(drift_tol, (int, float)) and math.isfinite(drift_tol) and drift_tol > 0):
             raise ValueError(f"drift_tol must be a positive finite number, got {drift_tol!r}")
         if on_drift not in ("raise", "warn"):
@@ -85,20 +93,22 @@ class ReducedSystem:
         if not (isinstance(input_tol, (int, float)) and math.isfinite(input_tol) and input_tol > 0):
             raise ValueError(f"input_tol must be a positive finite number, got {input_tol!r}")
         self.project_on = bool(project) if self.constrained else False
-        if not self.constrained and not project:
-            raise TypeError(f"project=False applies only to the constrained systems (hinge, geodesic, "
-                            f"exact), not to {name!r}")
+        if not self.constrained and not (project and project_tangent):
+            raise TypeError(f"project=False and project_tangent=False apply only to the constrained "
+                            f"systems (geodesic, hinge, exact), not to {name!r}")
         self.drift_tol = float(drift_tol)
         self.on_drift = on_drift
         self.input_tol = float(input_tol)
         if not self.constrained:
             self._mode = MODE_FREE
         elif self.project_on:
-            self._mode = MODE_PROJECT
+            self._mode = MODE_PROJECT if project_tangent else MODE_PROJECT_STATE
         else:
             self._mode = MODE_RAISE if on_drift == "raise" else MODE_TRACK
         #: Largest constraint residual seen by an unprojected integration (0 while projecting).
         self.max_residual = 0.0
+        self._k_traj, self._k_tan, self._k_fj, self._k_dop = K.KERNELS[self.kind]
+        self._k_cv, self._k_proj = K.CONSTRAINT_KERNELS.get(self.kind, (None, None))
 
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in self.params.items())
@@ -148,7 +158,7 @@ class ReducedSystem:
         if status == K.NONFINITE or not np.all(np.isfinite(out)):
             raise ValueError(f"{self.name}: the state became non-finite within {done} steps from "
                              f"t = {t:.6g} (dt = {dt:g}); reduce dt or check the parameters {self.params}")
-        if status == K.DRIFT and self._mode == MODE_PROJECT:
+        if status == K.DRIFT and self.project_on:
             raise ValueError(f"{self.name}: projection onto the constraint failed to converge after "
                              f"{done} steps (t = {t + done * dt:.6g}); reduce dt")
         if self._mode in (MODE_RAISE, MODE_TRACK):
@@ -165,10 +175,10 @@ class ReducedSystem:
         """State after ``nsteps`` RK4 steps of ``dt`` from ``x`` at time ``t`` (x is not modified)."""
         check_step(dt, nsteps)
         a = self._entry_state(x)
-        out, st, maxres, done = K.rk4_advance(self.kind, a, float(t), float(dt), int(nsteps), self._p,
-                                              self._mode, self.drift_tol)
-        self._check_status(st, maxres, done, float(t), float(dt), out)
-        return out
+        X, st, maxres, _rows = self._k_traj(a, float(t), float(dt), 1, int(nsteps), self._p,
+                                            self._mode, self.drift_tol)
+        self._check_status(st, maxres, int(nsteps), float(t), float(dt), X[0])
+        return X[0]
 
     def trajectory(self, x, t: float, dt: float, nsamples: int, every: int) -> np.ndarray:
         """(nsamples, n) states after every ``every`` RK4 steps, in one compiled call."""
@@ -176,7 +186,7 @@ class ReducedSystem:
         if not (isinstance(nsamples, (int, np.integer)) and nsamples >= 1):
             raise ValueError(f"nsamples must be a positive integer, got {nsamples!r}")
         a = self._entry_state(x)
-        X, st, maxres, rows = K.rk4_trajectory(self.kind, a, float(t), float(dt), int(nsamples),
+        X, st, maxres, rows = self._k_traj(a, float(t), float(dt), int(nsamples),
                                                int(every), self._p, self._mode, self.drift_tol)
         self._check_status(st, maxres, rows * every, float(t), float(dt), X[:rows])
         return X
@@ -198,7 +208,7 @@ class ReducedSystem:
             raise ValueError(f"V must have shape ({self.dim}, k) with k >= 1, got shape {Vm.shape}")
         if not np.all(np.isfinite(Vm)):
             raise ValueError("V must be finite")
-        out, Vo, st, maxres, done = K.rk4_advance_tangent(self.kind, a, float(t), float(dt), int(nsteps),
+        out, Vo, st, maxres, done = self._k_tan(a, float(t), float(dt), int(nsteps),
                                                           Vm, self._p, self._mode, self.drift_tol)
         self._check_status(st, maxres, done, float(t), float(dt), out)
         if not np.all(np.isfinite(Vo)):
@@ -214,7 +224,7 @@ class ReducedSystem:
         a = self._state(x)
         if not self.constrained:
             return np.eye(self.dim)
-        _C, _Cd, g, H, _lam = K.constraint_values(self.kind, a[None, :], self._p)
+        _C, _Cd, g, H, _lam = self._k_cv(a[None, :], self._p)
         g, H = g[0], H[0]
         A = np.zeros((6, 2))
         A[:3, 0] = g
@@ -245,7 +255,7 @@ class ReducedSystem:
             "theta_dot1": Xa[:, 3].copy(),
         }
         if self.constrained:
-            C, Cd, _g, _H, lam = K.constraint_values(self.kind, np.ascontiguousarray(Xa), self._p)
+            C, Cd, _g, _H, lam = self._k_cv(np.ascontiguousarray(Xa), self._p)
             out["residual"] = np.maximum(np.abs(C), np.abs(Cd))
             out["Lambda"] = lam
         return out
@@ -257,7 +267,7 @@ class ReducedSystem:
         a = self._state(x)
         if not self.constrained:
             return 0.0
-        C, Cd, _g, _H, _lam = K.constraint_values(self.kind, a[None, :], self._p)
+        C, Cd, _g, _H, _lam = self._k_cv(a[None, :], self._p)
         return float(max(abs(C[0]), abs(Cd[0])))
 
     def project(self, x) -> np.ndarray:
@@ -265,7 +275,7 @@ class ReducedSystem:
         a = self._state(x)
         if not self.constrained:
             return a
-        out, it = K.project_state(self.kind, a, self._p)
+        out, it = self._k_proj(a, self._p)
         if it > K.MAXIT or not np.all(np.isfinite(out)):
             raise ValueError(f"{self.name}: cannot project x = {a} onto the constraint (Newton did not "
                              f"converge); start closer to the surface, e.g. from initial_state(seed)")
@@ -276,23 +286,24 @@ class ReducedSystem:
         if not self.constrained:
             raise TypeError(f"{self.name} has no constraint and no multiplier")
         a = self._state(x)
-        return float(K.constraint_values(self.kind, a[None, :], self._p)[4][0])
+        return float(self._k_cv(a[None, :], self._p)[4][0])
 
     def vector_field(self, x, t: float = 0.0) -> np.ndarray:
         """dx/dt at (x, t), shape (n,)."""
         a = self._state(x)
-        return K.field_values(self.kind, np.array([float(t)]), a[None, :], self._p)[0]
+        return self._k_fj(float(t), a, self._p)[0]
 
     def jacobian(self, x, t: float = 0.0) -> np.ndarray:
         """The analytic Jacobian of the vector field at (x, t), shape (n, n)."""
         a = self._state(x)
-        return K.field_and_jacobian(self.kind, float(t), a, self._p)[1]
+        return self._k_fj(float(t), a, self._p)[1]
 
     def divergence(self, x, t: float = 0.0) -> float:
         """Trace of the Jacobian of the vector field at (x, t) (1 / time unit).
 
-        For the constrained systems the field is the 6-D one; its (G, G_dot) block is nilpotent
-        (G_ddot = 0 identically), so this is also the divergence of the flow on the physical manifold.
+        For the constrained systems this is the 6-D field's: in coordinates (manifold, C, C_dot) its
+        Jacobian is block-triangular with the nilpotent block [[0, 1], [0, 0]] (C_ddot = 0
+        identically), so its time average is the sum of the four physical exponents.
         """
         return float(np.trace(self.jacobian(x, t)))
 
@@ -313,9 +324,9 @@ class ReducedSystem:
                 raise ValueError(f"{nm} must be a positive finite number, got {v!r}")
         if h0 is None:
             h0 = self.default_dt * (rtol / 1e-10) ** (1 / 8) * 4.0
-        X, st, maxres, acc, rej, rows = K.dop853_solve(
-            self.kind, a, float(t0), te, self._p, self._mode, self.drift_tol, float(rtol), float(atol),
-            float(h0), int(max_steps), *_DOP853)
+        X, st, maxres, acc, rej, rows = self._k_dop(
+            a, float(t0), te, self._p, self._mode, self.drift_tol, float(rtol), float(atol), float(h0),
+            int(max_steps), *_DOP853)
         if st == K.MAXSTEPS:
             raise ValueError(f"{self.name}: max_steps={max_steps} reached at sample {rows}/{te.size}")
         self._check_status(st, maxres, acc, float(t0), 0.0, X[:rows])

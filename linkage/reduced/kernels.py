@@ -14,28 +14,35 @@ from linkage.reduced.circuit import (
     circuit_field_jac,
 )
 from linkage.reduced.exact import exact_constraint, exact_field, exact_field_jac, exact_multiplier
-from linkage.reduced.hinge import (
-    hinge_field,
-    hinge_field_jac,
-    schwarz_constraint,
-    schwarz_multiplier,
-)
+from linkage.reduced.hinge import hinge_field, hinge_field_jac, schwarz_multiplier
 from linkage.reduced.layout import (
     AVERAGED,
     CIRCUIT,
     EXACT,
     HINGE,
     MODE_PROJECT,
+    MODE_PROJECT_STATE,
     MODE_RAISE,
     P_OMEGA,
     POTENTIAL,
 )
 from linkage.reduced.potential import potential_field, potential_field_jac
 
-# One set of kernels serves every system: they branch on the integer system code `kind`, so each
-# public kernel is compiled once (cache=True). The helpers are inlined at the numba-IR level
-# (inline="always"): a call to a non-inlined function with array arguments costs ~30 ns here,
-# more than a field evaluation. Status codes returned by the kernels:
+# Design (measured on the 2-core CI machine; see docs/systems.md):
+# - Every system gets its own compiled loops (a factory specialises them on the field, the Jacobian
+#   and the after-step treatment), exposed as small module-level cached kernels (`KERNELS[kind]`)
+#   that are compiled lazily, per system, on first use. A shared kernel dispatching on the system
+#   inside the loop costs ~1.7x per step, and paths that reference the exact model's geometry
+#   kernel multiply the compile time, so no path of one system references another's code.
+# - Small hot helpers are inlined at the numba-IR level (inline="always"): a non-inlined call with
+#   array arguments costs ~30 ns here, about a field evaluation. Larger ones are plain calls.
+# - error_model="numpy": divisions are not checked (a zero divisor gives inf/nan, which the
+#   finiteness check turns into a ValueError); the checked model costs ~30% per step.
+# - Trigonometry: each RK4 step calls sin/cos of the three angles once (and of Omega t for (27));
+#   the stage points and the end point get theirs by the addition theorem from the displacement d,
+#   with sin d, cos d from their Taylor series (|d| < 0.3: truncation < 3e-17). The step remains a
+#   pure function of the state (bitwise reproducible).
+# Status codes returned by the kernels:
 OK, NONFINITE, DRIFT, MAXSTEPS = 0, 1, 2, 3
 
 #: Position projection stops when |C| <= TOL_POS (C = G or F, both O(1) quantities).
@@ -50,15 +57,11 @@ MAXIT = 50
 WRAP = 4.0 * math.pi
 TWO_PI = 2.0 * math.pi
 
-# Trigonometry: each RK4 step calls sin/cos of the three angles once (and of Omega t for (27)); the
-# stage points and the end point get theirs by the addition theorem from the displacement d, with
-# sin d, cos d from their Taylor series (|d| < 0.3: truncation < 3e-17). The step remains a pure
-# function of the state (bitwise reproducible) and needs a quarter of the library calls.
-
 INLINE = "always"
+NUMPY = "numpy"
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _sincos_small(d):
     if abs(d) < 0.3:
         z = d * d
@@ -70,14 +73,14 @@ def _sincos_small(d):
     return math.sin(d), math.cos(d)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _trig(x, sn, cs):
     for i in range(3):
         sn[i] = math.sin(x[i])
         cs[i] = math.cos(x[i])
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _shift(sb, cb, d, sn, cs):
     """sin, cos of (base angles + d) from those of the base angles (sb, cb)."""
     for i in range(3):
@@ -86,122 +89,80 @@ def _shift(sb, cb, d, sn, cs):
         cs[i] = cb[i] * cd - sb[i] * sd
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _wrap(x):
     for i in range(3):
         if abs(x[i]) > WRAP:
             x[i] -= TWO_PI * math.floor(x[i] / TWO_PI + 0.5)
 
 
-# Field adapters: one signature for every system (sn, cs = sin, cos of x[:3]; sO, cO = sin, cos of
-# Omega t; g, H, th = scratch of the exact model; D, g2, H2 = scratch of the Jacobians).
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _finite(x):
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return False
+    return True
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+# ---------------------------------------------------------------- fields with one signature
+# (sn, cs = sin, cos of x[:3]; sO, cO = sin, cos of Omega t; g, H, th: scratch of the exact model;
+#  D, g2, H2: scratch of the Jacobians)
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _f_hinge(x, sn, cs, sO, cO, p, out, g, H, th):
     hinge_field(x, sn, cs, p, out)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _f_exact(x, sn, cs, sO, cO, p, out, g, H, th):
     exact_field(x, p, out, g, H, th)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _f_potential(x, sn, cs, sO, cO, p, out, g, H, th):
     potential_field(x, sn, cs, p, out)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _f_circuit(x, sn, cs, sO, cO, p, out, g, H, th):
     circuit_field(x, sn, cs, sO, cO, p, out)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _f_averaged(x, sn, cs, sO, cO, p, out, g, H, th):
     averaged_field(x, sn, p, out)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _j_hinge(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
     hinge_field_jac(x, sn, cs, p, out, J, D)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _j_exact(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
     exact_field_jac(x, p, out, J, D, g, H, th, g2, H2)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _j_potential(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
     potential_field_jac(x, sn, cs, p, out, J, D)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _j_circuit(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
     circuit_field_jac(x, sn, cs, sO, cO, p, out, J)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _j_averaged(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
     averaged_field_jac(x, sn, cs, p, out, J)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def _field(kind, x, sn, cs, sO, cO, p, out, g, H, th):
-    """The vector field at x into out (runtime dispatch on kind: reference paths, DOP853)."""
-    if kind == HINGE:
-        _f_hinge(x, sn, cs, sO, cO, p, out, g, H, th)
-    elif kind == POTENTIAL:
-        _f_potential(x, sn, cs, sO, cO, p, out, g, H, th)
-    elif kind == CIRCUIT:
-        _f_circuit(x, sn, cs, sO, cO, p, out, g, H, th)
-    elif kind == AVERAGED:
-        _f_averaged(x, sn, cs, sO, cO, p, out, g, H, th)
-    else:
-        _f_exact(x, sn, cs, sO, cO, p, out, g, H, th)
+# ---------------------------------------------------------------- constraints and projections
 
 
-@numba.njit(cache=True, error_model="numpy")
-def _field_jac(kind, x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
-    """The vector field into out and its Jacobian into J (runtime dispatch on kind)."""
-    if kind == HINGE:
-        _j_hinge(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
-    elif kind == POTENTIAL:
-        _j_potential(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
-    elif kind == CIRCUIT:
-        _j_circuit(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
-    elif kind == AVERAGED:
-        _j_averaged(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
-    else:
-        _j_exact(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2)
-
-
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
-def _constraint(kind, x, p, g, H, th):
-    """C (G for the hinge, F for the exact model) at x; writes grad C into g, Hess C into H."""
-    if kind == HINGE:
-        return schwarz_constraint(x, g, H)
-    return exact_constraint(x, p, g, H, th)
-
-
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
-def _residual(kind, x, p, g, H, th):
-    """max(|C|, |C_dot|) at state x, C_dot = grad C . theta_dot."""
-    C = _constraint(kind, x, p, g, H, th)
-    v = g[0] * x[3] + g[1] * x[4] + g[2] * x[5]
-    return max(abs(C), abs(v))
-
-
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
-def _residual_sc(x, sn, cs):
-    """max(|G|, |G_dot|) of the hinge constraint from the sines and cosines of the angles."""
-    G = cs[0] + cs[1] + cs[2]
-    v = -(sn[0] * x[3] + sn[1] * x[4] + sn[2] * x[5])
-    return max(abs(G), abs(v))
-
-
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _project_velocity(x, g):
     gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2]
     v = g[0] * x[3] + g[1] * x[4] + g[2] * x[5]
@@ -213,7 +174,15 @@ def _project_velocity(x, g):
         x[5] -= f * g[2]
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _residual_sc(x, sn, cs):
+    """max(|G|, |G_dot|) of the hinge constraint from the sines and cosines of the angles."""
+    G = cs[0] + cs[1] + cs[2]
+    v = -(sn[0] * x[3] + sn[1] * x[4] + sn[2] * x[5])
+    return max(abs(G), abs(v))
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _project_hinge(x, sn, cs, g, H):
     """Projection onto G = 0, G_dot = 0 given sn, cs = sin, cos of x[:3] (updated in place).
 
@@ -225,7 +194,7 @@ def _project_hinge(x, sn, cs, g, H):
     while True:
         G = cs[0] + cs[1] + cs[2]
         it += 1
-        if not abs(G) > TOL_POS:
+        if not abs(G) > TOL_POS:  # also stops on NaN
             break
         if it > MAXIT:
             return it
@@ -250,7 +219,7 @@ def _project_hinge(x, sn, cs, g, H):
     return it
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, error_model=NUMPY)
 def _project_exact(x, p, g, H, th):
     """Projection onto F = 0, F_dot = 0 (Newton along grad F); g, H end as grad F, Hess F."""
     it = 0
@@ -282,16 +251,14 @@ def _project_exact(x, p, g, H, th):
     return it
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
-def _project(kind, x, p, sn, cs, g, H, th):
-    """Project x in place (library trigonometry); returns the number of constraint evaluations."""
-    if kind == HINGE:
-        _trig(x, sn, cs)
-        return _project_hinge(x, sn, cs, g, H)
-    return _project_exact(x, p, g, H, th)
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _residual_exact(x, p, g, H, th):
+    C = exact_constraint(x, p, g, H, th)
+    v = g[0] * x[3] + g[1] * x[4] + g[2] * x[5]
+    return max(abs(C), abs(v))
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, error_model=NUMPY)
 def _project_tangent(x, g, H, V):
     """Linearised projection applied to the columns of V (n, k) at the projected state x.
 
@@ -314,13 +281,15 @@ def _project_tangent(x, g, H, V):
         V[5, j] -= b * g[2]
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+# after-step treatments: (status, residual); sn, cs hold sin, cos of the new angles
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _after_hinge(x, p, mode, tol, sn, cs, g, H, th):
-    """Projection (MODE_PROJECT) or residual bookkeeping after a hinge step; sn, cs hold sin, cos
-    of the new angles. Returns (status, residual)."""
-    if mode == MODE_PROJECT:
+    if mode == MODE_PROJECT or mode == MODE_PROJECT_STATE:
         if _project_hinge(x, sn, cs, g, H) > MAXIT:
-            return DRIFT, _residual(HINGE, x, p, g, H, th)
+            _trig(x, sn, cs)
+            return DRIFT, _residual_sc(x, sn, cs)
         return OK, 0.0
     res = _residual_sc(x, sn, cs)
     if not res <= tol and mode == MODE_RAISE:
@@ -328,35 +297,43 @@ def _after_hinge(x, p, mode, tol, sn, cs, g, H, th):
     return OK, res
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _after_exact(x, p, mode, tol, sn, cs, g, H, th):
-    """As _after_hinge for the exact model."""
-    if mode == MODE_PROJECT:
+    if mode == MODE_PROJECT or mode == MODE_PROJECT_STATE:
         if _project_exact(x, p, g, H, th) > MAXIT:
-            return DRIFT, _residual(EXACT, x, p, g, H, th)
+            return DRIFT, _residual_exact(x, p, g, H, th)
         return OK, 0.0
-    res = _residual(EXACT, x, p, g, H, th)
+    res = _residual_exact(x, p, g, H, th)
     if not res <= tol and mode == MODE_RAISE:
         return DRIFT, res
     return OK, res
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _after_free(x, p, mode, tol, sn, cs, g, H, th):
     return OK, 0.0
 
 
-@numba.njit(cache=True, error_model="numpy")
-def _after(kind, x, p, mode, tol, sn, cs, g, H, th):
-    """Runtime dispatch of the after-step treatment (DOP853)."""
-    if kind == HINGE:
-        return _after_hinge(x, p, mode, tol, sn, cs, g, H, th)
-    if kind == EXACT:
-        return _after_exact(x, p, mode, tol, sn, cs, g, H, th)
-    return OK, 0.0
+# initial projections (library trigonometry): number of constraint evaluations
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _proj0_hinge(x, p, sn, cs, g, H, th):
+    _trig(x, sn, cs)
+    return _project_hinge(x, sn, cs, g, H)
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _proj0_exact(x, p, sn, cs, g, H, th):
+    return _project_exact(x, p, g, H, th)
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _proj0_free(x, p, sn, cs, g, H, th):
+    return 0
+
+
+@numba.njit(cache=True, error_model=NUMPY)
 def _jv(J, V, K):
     """K = J V for the fields of this package: rows 0..2 of J are [0 I 0] (theta_dot = w or u)."""
     n = V.shape[0]
@@ -373,21 +350,20 @@ def _jv(J, V, K):
             K[i, j] = a
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
-def _finite(x):
-    for i in range(x.shape[0]):
-        if not math.isfinite(x[i]):
-            return False
-    return True
+# ---------------------------------------------------------------- the specialised loops
 
 
-def _make_rk4(kind, field, field_jac, after):
-    """The RK4 loops specialised for one system (field, Jacobian and after-step as compile-time
-    constants, so no dispatch and no extra call levels inside the loops)."""
+def _make(kind, field, field_jac, after, proj0):
+    """Compiled loops of one system (closures over its field, Jacobian, after-step, projection).
+
+    Returns (trajectory, advance_tangent, field_jacobian, dop853), exposed through the cached
+    module-level kernels below (closures cannot be cached themselves). ``advance`` is a trajectory
+    of one sample: every compiled function costs about a second of compile time here.
+    """
     trig = kind != EXACT
     circuit = kind == CIRCUIT
 
-    @numba.njit(inline=INLINE, error_model="numpy")
+    @numba.njit(inline=INLINE, error_model=NUMPY)
     def carrier(t, dt, p):
         if not circuit:
             return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
@@ -399,7 +375,7 @@ def _make_rk4(kind, field, field_jac, after):
         c1 = c0 * ch - s0 * sh
         return s0, c0, s1, c1, s1 * ch + c1 * sh, c1 * ch - s1 * sh
 
-    @numba.njit(inline=INLINE, error_model="numpy")
+    @numba.njit(inline=INLINE, error_model=NUMPY)
     def step(t, x, dt, p, f, acc, xs, sb, cb, sn, cs, d, g, H, th):
         """One RK4 step of x in place; on return sn, cs hold sin, cos of the new angles."""
         n = x.shape[0]
@@ -435,7 +411,39 @@ def _make_rk4(kind, field, field_jac, after):
             _shift(sb, cb, d, sn, cs)
         _wrap(x)
 
-    @numba.njit(inline=INLINE, error_model="numpy")
+    @numba.njit(inline=INLINE, error_model=NUMPY)
+    def run(x, t0, s0, dt, nsteps, p, mode, tol, f, acc, xs, sb, cb, sn, cs, d, g, H, th):
+        """nsteps steps of x in place, the first at time t0 + s0 dt: (status, max residual, done)."""
+        maxres = 0.0
+        for s in range(nsteps):
+            step(t0 + (s0 + s) * dt, x, dt, p, f, acc, xs, sb, cb, sn, cs, d, g, H, th)
+            st, res = after(x, p, mode, tol, sn, cs, g, H, th)
+            maxres = max(maxres, res)
+            if st != OK:
+                return st, maxres, s + 1
+        if not _finite(x):
+            return NONFINITE, maxres, nsteps
+        return OK, maxres, nsteps
+
+    @numba.njit(error_model=NUMPY)
+    def trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
+        n = x0.shape[0]
+        x = x0.copy()
+        X = np.empty((nsamples, n))
+        f, acc, xs = np.empty(n), np.empty(n), np.empty(n)
+        sb, cb, sn, cs, d = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+        g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
+        maxres = 0.0
+        for m in range(nsamples):
+            st, res, _done = run(x, t0, m * every, dt, every, p, mode, tol, f, acc, xs, sb, cb, sn, cs,
+                                 d, g, H, th)
+            maxres = max(maxres, res)
+            X[m] = x
+            if st != OK:
+                return X, st, maxres, m + 1
+        return X, OK, maxres, nsamples
+
+    @numba.njit(inline=INLINE, error_model=NUMPY)
     def tangent_step(t, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs, d, D, g, H, th, g2,
                      H2):
         """One RK4 step of the state and of the variational equations (the step's exact Jacobian)."""
@@ -482,70 +490,23 @@ def _make_rk4(kind, field, field_jac, after):
             _shift(sb, cb, d, sn, cs)
         _wrap(x)
 
-    @numba.njit(error_model="numpy")
-    def advance(x0, t0, dt, nsteps, p, mode, tol):
-        n = x0.shape[0]
-        x = x0.copy()
-        f = np.empty(n)
-        acc = np.empty(n)
-        xs = np.empty(n)
-        sb, cb, sn, cs, d = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-        g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
-        maxres = 0.0
-        for s in range(nsteps):
-            step(t0 + s * dt, x, dt, p, f, acc, xs, sb, cb, sn, cs, d, g, H, th)
-            st, res = after(x, p, mode, tol, sn, cs, g, H, th)
-            maxres = max(maxres, res)
-            if st != OK:
-                return x, st, maxres, s + 1
-        if not _finite(x):
-            return x, NONFINITE, maxres, nsteps
-        return x, OK, maxres, nsteps
-
-    @numba.njit(error_model="numpy")
-    def trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
-        n = x0.shape[0]
-        x = x0.copy()
-        X = np.empty((nsamples, n))
-        f = np.empty(n)
-        acc = np.empty(n)
-        xs = np.empty(n)
-        sb, cb, sn, cs, d = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-        g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
-        maxres = 0.0
-        for m in range(nsamples):
-            base = m * every
-            for s in range(every):
-                step(t0 + (base + s) * dt, x, dt, p, f, acc, xs, sb, cb, sn, cs, d, g, H, th)
-                st, res = after(x, p, mode, tol, sn, cs, g, H, th)
-                maxres = max(maxres, res)
-                if st != OK:
-                    X[m] = x
-                    return X, st, maxres, m + 1
-            X[m] = x
-            if not _finite(x):
-                return X, NONFINITE, maxres, m + 1
-        return X, OK, maxres, nsamples
-
-    @numba.njit(error_model="numpy")
+    @numba.njit(error_model=NUMPY)
     def advance_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
         n = x0.shape[0]
         k = V0.shape[1]
         x = x0.copy()
         V = V0.copy()
-        f = np.empty(n)
-        acc = np.empty(n)
-        xs = np.empty(n)
-        KV = np.empty((n, k))
-        accV = np.empty((n, k))
-        Vs = np.empty((n, k))
+        f, acc, xs = np.empty(n), np.empty(n), np.empty(n)
+        KV, accV, Vs = np.empty((n, k)), np.empty((n, k)), np.empty((n, k))
         J = np.zeros((n, n))
         sb, cb, sn, cs, d = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
         D, g, H, th, g2, H2 = (np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
                                np.empty(3), np.empty((3, 3)))
         maxres = 0.0
-        if mode == MODE_PROJECT:
-            _project(kind, x, p, sn, cs, g, H, th)
+        project = mode == MODE_PROJECT and kind in (HINGE, EXACT)
+        if mode == MODE_PROJECT_STATE or project:
+            proj0(x, p, sn, cs, g, H, th)
+        if project:
             _project_tangent(x, g, H, V)
         for s in range(nsteps):
             tangent_step(t0 + s * dt, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs, d, D,
@@ -554,236 +515,319 @@ def _make_rk4(kind, field, field_jac, after):
             maxres = max(maxres, res)
             if st != OK:
                 return x, V, st, maxres, s + 1
-            if mode == MODE_PROJECT:
+            if project:
                 _project_tangent(x, g, H, V)
         if not (_finite(x) and _finite(V.ravel())):
             return x, V, NONFINITE, maxres, nsteps
         return x, V, OK, maxres, nsteps
 
-    return advance, trajectory, advance_tangent
+    @numba.njit(error_model=NUMPY)
+    def field_jacobian(t, x, p):
+        n = x.shape[0]
+        f = np.empty(n)
+        J = np.zeros((n, n))
+        sn, cs = np.empty(3), np.empty(3)
+        D, g, H, th, g2, H2 = (np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
+                               np.empty(3), np.empty((3, 3)))
+        _trig(x, sn, cs)
+        om = p[P_OMEGA]
+        field_jac(x, sn, cs, math.sin(om * t), math.cos(om * t), p, f, J, D, g, H, th, g2, H2)
+        return f, J
+
+    @numba.njit(inline=INLINE, error_model=NUMPY)
+    def field_lib(t, x, p, out, sn, cs, g, H, th):
+        _trig(x, sn, cs)
+        om = p[P_OMEGA]
+        field(x, sn, cs, math.sin(om * t), math.cos(om * t), p, out, g, H, th)
+
+    @numba.njit(error_model=NUMPY)
+    def dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
+        n = x0.shape[0]
+        ns = 12
+        m = t_out.shape[0]
+        X = np.empty((m, n))
+        K = np.empty((ns + 1, n))
+        y = x0.copy()
+        yn = np.empty(n)
+        ys = np.empty(n)
+        sn, cs = np.empty(3), np.empty(3)
+        g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
+        t = t0
+        hp = h0
+        acc = 0
+        rej = 0
+        maxres = 0.0
+        field_lib(t, y, p, K[0], sn, cs, g, H, th)
+        row = 0
+        while row < m and t_out[row] <= t:
+            X[row] = y
+            row += 1
+        while row < m:
+            if acc + rej >= max_steps:
+                return X, MAXSTEPS, maxres, acc, rej, row
+            target = t_out[row]
+            h = hp
+            hit = False
+            if t + h >= target:
+                h = target - t
+                hit = True
+            for s in range(1, ns):
+                for i in range(n):
+                    a = 0.0
+                    for j in range(s):
+                        a += A[s, j] * K[j, i]
+                    ys[i] = y[i] + h * a
+                field_lib(t + C[s] * h, ys, p, K[s], sn, cs, g, H, th)
+            for i in range(n):
+                a = 0.0
+                for j in range(ns):
+                    a += B[j] * K[j, i]
+                yn[i] = y[i] + h * a
+            field_lib(t + h, yn, p, K[ns], sn, cs, g, H, th)
+            e5 = 0.0
+            e3 = 0.0
+            for i in range(n):
+                scale = atol + rtol * max(abs(y[i]), abs(yn[i]))
+                a5 = 0.0
+                a3 = 0.0
+                for j in range(ns + 1):
+                    a5 += E5[j] * K[j, i]
+                    a3 += E3[j] * K[j, i]
+                e5 += (a5 / scale) ** 2
+                e3 += (a3 / scale) ** 2
+            err = 0.0
+            if e5 > 0.0 or e3 > 0.0:
+                err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+            if not math.isfinite(err):
+                return X, NONFINITE, maxres, acc, rej, row
+            if err <= 1.0:
+                acc += 1
+                t = target if hit else t + h
+                for i in range(n):
+                    y[i] = yn[i]
+                _wrap(y)
+                _trig(y, sn, cs)
+                st, res = after(y, p, mode, tol, sn, cs, g, H, th)
+                maxres = max(maxres, res)
+                if st != OK:
+                    return X, st, maxres, acc, rej, row
+                field_lib(t, y, p, K[0], sn, cs, g, H, th)
+                fac = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
+                hn = h * fac
+                if hit and fac >= 1.0:
+                    hp = max(hp, hn)  # a step shortened to land on an output time says little
+                else:
+                    hp = hn
+                while row < m and t_out[row] <= t:
+                    X[row] = y
+                    row += 1
+            else:
+                rej += 1
+                hp = h * max(0.2, 0.9 * err ** (-1.0 / 8.0))
+                if not hp > 1e-14 * max(1.0, abs(t)):
+                    return X, NONFINITE, maxres, acc, rej, row
+        return X, OK, maxres, acc, rej, row
+
+    return trajectory, advance_tangent, field_jacobian, dop853
 
 
-_RK4_HINGE = _make_rk4(HINGE, _f_hinge, _j_hinge, _after_hinge)
-_RK4_EXACT = _make_rk4(EXACT, _f_exact, _j_exact, _after_exact)
-_RK4_POTENTIAL = _make_rk4(POTENTIAL, _f_potential, _j_potential, _after_free)
-_RK4_CIRCUIT = _make_rk4(CIRCUIT, _f_circuit, _j_circuit, _after_free)
-_RK4_AVERAGED = _make_rk4(AVERAGED, _f_averaged, _j_averaged, _after_free)
-_ADV_H, _TRAJ_H, _TAN_H = _RK4_HINGE
-_ADV_E, _TRAJ_E, _TAN_E = _RK4_EXACT
-_ADV_P, _TRAJ_P, _TAN_P = _RK4_POTENTIAL
-_ADV_C, _TRAJ_C, _TAN_C = _RK4_CIRCUIT
-_ADV_A, _TRAJ_A, _TAN_A = _RK4_AVERAGED
+_H = _make(HINGE, _f_hinge, _j_hinge, _after_hinge, _proj0_hinge)
+_E = _make(EXACT, _f_exact, _j_exact, _after_exact, _proj0_exact)
+_P = _make(POTENTIAL, _f_potential, _j_potential, _after_free, _proj0_free)
+_C = _make(CIRCUIT, _f_circuit, _j_circuit, _after_free, _proj0_free)
+_A = _make(AVERAGED, _f_averaged, _j_averaged, _after_free, _proj0_free)
+_H_TRAJ, _H_TAN, _H_FJ, _H_DOP = _H
+_E_TRAJ, _E_TAN, _E_FJ, _E_DOP = _E
+_P_TRAJ, _P_TAN, _P_FJ, _P_DOP = _P
+_C_TRAJ, _C_TAN, _C_FJ, _C_DOP = _C
+_A_TRAJ, _A_TAN, _A_FJ, _A_DOP = _A
+
+# ---------------------------------------------------------------- cached public kernels, per system
+# trajectory(x0, t0, dt, nsamples, every, p, mode, tol) -> (X (nsamples, n), status, maxres, rows)
+# tangent(x0, t0, dt, nsteps, V0 (n, k), p, mode, tol) -> (x, V, status, maxres, steps done): the
+#     exact Jacobian of the RK4 step; in MODE_PROJECT followed by the linearised projection (and V0
+#     first mapped by the linearised projection at x0); MODE_PROJECT_STATE projects the state only
+# field_jacobian(t, x, p) -> (f (n,), J (n, n))
+# dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5)
+#     -> (X (m, n), status, maxres, accepted, rejected, rows)
+_NJ = dict(cache=True, error_model=NUMPY)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def rk4_advance(kind, x0, t0, dt, nsteps, p, mode, tol):
-    """nsteps RK4 steps from x0 (n,) at t0. Returns (x, status, max residual, steps done)."""
-    if kind == HINGE:
-        return _ADV_H(x0, t0, dt, nsteps, p, mode, tol)
-    if kind == EXACT:
-        return _ADV_E(x0, t0, dt, nsteps, p, mode, tol)
-    if kind == POTENTIAL:
-        return _ADV_P(x0, t0, dt, nsteps, p, mode, tol)
-    if kind == CIRCUIT:
-        return _ADV_C(x0, t0, dt, nsteps, p, mode, tol)
-    return _ADV_A(x0, t0, dt, nsteps, p, mode, tol)
+@numba.njit(**_NJ)
+def hinge_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
+    return _H_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def rk4_trajectory(kind, x0, t0, dt, nsamples, every, p, mode, tol):
-    """States after every `every` steps, nsamples of them: (X (nsamples, n), status, maxres, rows)."""
-    if kind == HINGE:
-        return _TRAJ_H(x0, t0, dt, nsamples, every, p, mode, tol)
-    if kind == EXACT:
-        return _TRAJ_E(x0, t0, dt, nsamples, every, p, mode, tol)
-    if kind == POTENTIAL:
-        return _TRAJ_P(x0, t0, dt, nsamples, every, p, mode, tol)
-    if kind == CIRCUIT:
-        return _TRAJ_C(x0, t0, dt, nsamples, every, p, mode, tol)
-    return _TRAJ_A(x0, t0, dt, nsamples, every, p, mode, tol)
+@numba.njit(**_NJ)
+def hinge_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
+    return _H_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def rk4_advance_tangent(kind, x0, t0, dt, nsteps, V0, p, mode, tol):
-    """nsteps RK4 steps of state and tangent vectors V0 (n, k). Returns (x, V, status, maxres, done).
-
-    The tangent update is the exact Jacobian of the RK4 step; in MODE_PROJECT it is followed by the
-    linearised projection (and V0 is first mapped by the linearised projection at x0).
-    """
-    if kind == HINGE:
-        return _TAN_H(x0, t0, dt, nsteps, V0, p, mode, tol)
-    if kind == EXACT:
-        return _TAN_E(x0, t0, dt, nsteps, V0, p, mode, tol)
-    if kind == POTENTIAL:
-        return _TAN_P(x0, t0, dt, nsteps, V0, p, mode, tol)
-    if kind == CIRCUIT:
-        return _TAN_C(x0, t0, dt, nsteps, V0, p, mode, tol)
-    return _TAN_A(x0, t0, dt, nsteps, V0, p, mode, tol)
+@numba.njit(**_NJ)
+def hinge_field_jacobian(t, x, p):
+    return _H_FJ(t, x, p)
 
 
-@numba.njit(cache=True, inline=INLINE, error_model="numpy")
-def _field_lib(kind, t, x, p, out, sn, cs, g, H, th):
-    """The vector field at (x, t) with library trigonometry (reference path, DOP853)."""
-    _trig(x, sn, cs)
-    om = p[P_OMEGA]
-    _field(kind, x, sn, cs, math.sin(om * t), math.cos(om * t), p, out, g, H, th)
+@numba.njit(**_NJ)
+def hinge_dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
+    return _H_DOP(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def field_and_jacobian(kind, t, x, p):
-    """(f (n,), J (n, n)) of the vector field at (x, t) (library trigonometry)."""
-    n = x.shape[0]
-    f = np.empty(n)
-    J = np.zeros((n, n))
-    sn, cs = np.empty(3), np.empty(3)
-    D, g, H, th, g2, H2 = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), \
-        np.empty((3, 3))
-    _trig(x, sn, cs)
-    om = p[P_OMEGA]
-    _field_jac(kind, x, sn, cs, math.sin(om * t), math.cos(om * t), p, f, J, D, g, H, th, g2, H2)
-    return f, J
+@numba.njit(**_NJ)
+def exact_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
+    return _E_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def field_values(kind, t, X, p):
-    """Vector field at each row of X (m, n) (times t (m,)): (m, n)."""
-    m, n = X.shape
-    out = np.empty((m, n))
-    f = np.empty(n)
-    sn, cs = np.empty(3), np.empty(3)
-    g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
-    for i in range(m):
-        _field_lib(kind, t[i], X[i], p, f, sn, cs, g, H, th)
-        out[i] = f
-    return out
+@numba.njit(**_NJ)
+def exact_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
+    return _E_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def constraint_values(kind, X, p):
-    """(C, C_dot, grad C (m, 3), Hess C (m, 3, 3), Lambda) at each row of X (m, 6)."""
+@numba.njit(**_NJ)
+def exact_field_jacobian(t, x, p):
+    return _E_FJ(t, x, p)
+
+
+@numba.njit(**_NJ)
+def exact_dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
+    return _E_DOP(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5)
+
+
+@numba.njit(**_NJ)
+def potential_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
+    return _P_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
+
+
+@numba.njit(**_NJ)
+def potential_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
+    return _P_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
+
+
+@numba.njit(**_NJ)
+def potential_field_jacobian(t, x, p):
+    return _P_FJ(t, x, p)
+
+
+@numba.njit(**_NJ)
+def potential_dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
+    return _P_DOP(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5)
+
+
+@numba.njit(**_NJ)
+def circuit_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
+    return _C_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
+
+
+@numba.njit(**_NJ)
+def circuit_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
+    return _C_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
+
+
+@numba.njit(**_NJ)
+def circuit_field_jacobian(t, x, p):
+    return _C_FJ(t, x, p)
+
+
+@numba.njit(**_NJ)
+def circuit_dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
+    return _C_DOP(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5)
+
+
+@numba.njit(**_NJ)
+def averaged_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
+    return _A_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
+
+
+@numba.njit(**_NJ)
+def averaged_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
+    return _A_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
+
+
+@numba.njit(**_NJ)
+def averaged_field_jacobian(t, x, p):
+    return _A_FJ(t, x, p)
+
+
+@numba.njit(**_NJ)
+def averaged_dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
+    return _A_DOP(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5)
+
+
+#: kind -> (trajectory, tangent, field_jacobian, dop853)
+KERNELS = {
+    HINGE: (hinge_trajectory, hinge_tangent, hinge_field_jacobian, hinge_dop853),
+    EXACT: (exact_trajectory, exact_tangent, exact_field_jacobian, exact_dop853),
+    POTENTIAL: (potential_trajectory, potential_tangent, potential_field_jacobian,
+                potential_dop853),
+    CIRCUIT: (circuit_trajectory, circuit_tangent, circuit_field_jacobian,
+              circuit_dop853),
+    AVERAGED: (averaged_trajectory, averaged_tangent, averaged_field_jacobian,
+               averaged_dop853),
+}
+
+
+# ---------------------------------------------------------------- constraint values, projection
+
+
+@numba.njit(cache=True, error_model=NUMPY)
+def hinge_constraint_values(X, p):
+    """(G, G_dot, grad G (m, 3), Hess G (m, 3, 3), Lambda (m,)) at the rows of X (m, 6)."""
     m = X.shape[0]
-    C = np.empty(m)
-    Cd = np.empty(m)
+    C, Cd, lam = np.empty(m), np.empty(m), np.empty(m)
     G = np.empty((m, 3))
-    HH = np.empty((m, 3, 3))
-    lam = np.empty(m)
-    g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
+    HH = np.zeros((m, 3, 3))
     for i in range(m):
-        x = X[i].copy()
-        C[i] = _constraint(kind, x, p, g, H, th)
-        Cd[i] = g[0] * x[3] + g[1] * x[4] + g[2] * x[5]
-        G[i] = g
-        HH[i] = H
-        if kind == HINGE:
-            lam[i] = schwarz_multiplier(x, p)
-        else:
-            lam[i] = exact_multiplier(x, p, g, H, th)
+        x = X[i]
+        acc = 0.0
+        v = 0.0
+        for k in range(3):
+            c = math.cos(x[k])
+            s = math.sin(x[k])
+            acc += c
+            G[i, k] = -s
+            HH[i, k, k] = -c
+            v -= s * x[3 + k]
+        C[i] = acc
+        Cd[i] = v
+        lam[i] = schwarz_multiplier(x, p)
     return C, Cd, G, HH, lam
 
 
-@numba.njit(cache=True, error_model="numpy")
-def project_state(kind, x0, p):
-    """(projected copy of x0, number of constraint evaluations; > MAXIT means no convergence)."""
+@numba.njit(cache=True, error_model=NUMPY)
+def exact_constraint_values(X, p):
+    """(F, F_dot, grad F (m, 3), Hess F (m, 3, 3), Lambda (m,)) at the rows of X (m, 6)."""
+    m = X.shape[0]
+    C, Cd, lam = np.empty(m), np.empty(m), np.empty(m)
+    G = np.empty((m, 3))
+    HH = np.empty((m, 3, 3))
+    g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
+    for i in range(m):
+        x = X[i].copy()
+        C[i] = exact_constraint(x, p, g, H, th)
+        Cd[i] = g[0] * x[3] + g[1] * x[4] + g[2] * x[5]
+        G[i] = g
+        HH[i] = H
+        lam[i] = exact_multiplier(x, p, g, H, th)
+    return C, Cd, G, HH, lam
+
+
+@numba.njit(cache=True, error_model=NUMPY)
+def hinge_project(x0, p):
+    """(projected copy of x0 (6,), constraint evaluations used; > MAXIT: no convergence)."""
     x = x0.copy()
-    sn, cs = np.empty(3), np.empty(3)
+    sn, cs, g, H = np.empty(3), np.empty(3), np.empty(3), np.empty((3, 3))
+    _trig(x, sn, cs)
+    return x, _project_hinge(x, sn, cs, g, H)
+
+
+@numba.njit(cache=True, error_model=NUMPY)
+def exact_project(x0, p):
+    """(projected copy of x0 (6,), constraint evaluations used; > MAXIT: no convergence)."""
+    x = x0.copy()
     g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
-    it = _project(kind, x, p, sn, cs, g, H, th)
-    return x, it
+    return x, _project_exact(x, p, g, H, th)
 
 
-# --------------------------------------------------------------------------- adaptive DOP853
-
-
-@numba.njit(cache=True, error_model="numpy")
-def dop853_solve(kind, x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
-    """Adaptive Dormand-Prince 8(5,3) (scipy's coefficients and error norm) with projection.
-
-    Returns states at the times t_out (increasing, >= t0) as (X (m, n), status, maxres,
-    accepted steps, rejected steps, rows filled). Each accepted step is followed by the same
-    projection as the RK4 kernels (MODE_PROJECT), so FSAL is not used (13 evaluations per step).
-    """
-    n = x0.shape[0]
-    ns = 12
-    m = t_out.shape[0]
-    X = np.empty((m, n))
-    K = np.empty((ns + 1, n))
-    y = x0.copy()
-    yn = np.empty(n)
-    ys = np.empty(n)
-    sn, cs = np.empty(3), np.empty(3)
-    g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
-    t = t0
-    hp = h0
-    acc = 0
-    rej = 0
-    maxres = 0.0
-    _field_lib(kind, t, y, p, K[0], sn, cs, g, H, th)
-    row = 0
-    while row < m and t_out[row] <= t:
-        X[row] = y
-        row += 1
-    while row < m:
-        if acc + rej >= max_steps:
-            return X, MAXSTEPS, maxres, acc, rej, row
-        target = t_out[row]
-        h = hp
-        hit = False
-        if t + h >= target:
-            h = target - t
-            hit = True
-        for s in range(1, ns):
-            for i in range(n):
-                a = 0.0
-                for j in range(s):
-                    a += A[s, j] * K[j, i]
-                ys[i] = y[i] + h * a
-            _field_lib(kind, t + C[s] * h, ys, p, K[s], sn, cs, g, H, th)
-        for i in range(n):
-            a = 0.0
-            for j in range(ns):
-                a += B[j] * K[j, i]
-            yn[i] = y[i] + h * a
-        _field_lib(kind, t + h, yn, p, K[ns], sn, cs, g, H, th)
-        e5 = 0.0
-        e3 = 0.0
-        for i in range(n):
-            scale = atol + rtol * max(abs(y[i]), abs(yn[i]))
-            a5 = 0.0
-            a3 = 0.0
-            for j in range(ns + 1):
-                a5 += E5[j] * K[j, i]
-                a3 += E3[j] * K[j, i]
-            e5 += (a5 / scale) ** 2
-            e3 += (a3 / scale) ** 2
-        err = 0.0
-        if e5 > 0.0 or e3 > 0.0:
-            err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
-        if not math.isfinite(err):
-            return X, NONFINITE, maxres, acc, rej, row
-        if err <= 1.0:
-            acc += 1
-            t = target if hit else t + h
-            for i in range(n):
-                y[i] = yn[i]
-            _wrap(y)
-            _trig(y, sn, cs)
-            st, res = _after(kind, y, p, mode, tol, sn, cs, g, H, th)
-            maxres = max(maxres, res)
-            if st != OK:
-                return X, st, maxres, acc, rej, row
-            _field_lib(kind, t, y, p, K[0], sn, cs, g, H, th)
-            fac = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
-            hn = h * fac
-            if hit and fac >= 1.0:
-                hp = max(hp, hn)  # a step shortened to land on an output time says little
-            else:
-                hp = hn
-            while row < m and t_out[row] <= t:
-                X[row] = y
-                row += 1
-        else:
-            rej += 1
-            hp = h * max(0.2, 0.9 * err ** (-1.0 / 8.0))
-            if not hp > 1e-14 * max(1.0, abs(t)):
-                return X, NONFINITE, maxres, acc, rej, row
-    return X, OK, maxres, acc, rej, row
+#: kind -> (constraint_values, project) of the constrained systems
+CONSTRAINT_KERNELS = {HINGE: (hinge_constraint_values, hinge_project),
+                      EXACT: (exact_constraint_values, exact_project)}

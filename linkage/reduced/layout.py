@@ -18,10 +18,12 @@ P_RROD = 4     # rod length R (exact)
 P_GAMMA = 5    # leak rate gamma (circuits)
 P_OMEGA = 6    # reference frequency Omega (circuit (27))
 P_H3 = 7       # step of the centred difference of the Hessian of F (exact Jacobian), radians
-NPAR = 8
+P_KIND = 8     # the system code itself (the kernels dispatch on it)
+NPAR = 9
 
 # Integration modes.
 MODE_PROJECT = 0     # project onto the constraint after every step
 MODE_RAISE = 1       # no projection; stop at the first step whose residual exceeds tol
 MODE_TRACK = 2       # no projection; record the largest residual and carry on
 MODE_FREE = 3        # unconstrained system: nothing to project or track
+MODE_PROJECT_STATE = 4  # project the state after every step, but not the tangent vectors

@@ -7,7 +7,6 @@ from typing import Any
 
 import numpy as np
 
-from linkage.reduced import kernels as K
 from linkage.reduced.base import ReducedSystem
 from linkage.reduced.layout import (
     AVERAGED,
@@ -79,7 +78,7 @@ class LinkageSystem(ReducedSystem):
         x = np.concatenate([th, np.zeros(3)])
         if self.kind == EXACT:
             x = self.project(x)
-            grad = K.constraint_values(self.kind, x[None, :], self._p)[2][0]
+            grad = self._k_cv(x[None, :], self._p)[2][0]
         else:
             grad = -np.sin(th)
         x[3:6] = tangent_velocity(rng, grad, self._speed)
@@ -121,7 +120,7 @@ ACCEPTS = {
     "circuit-averaged": {"mu", "nu", "gamma"},
 }
 DEFAULT_TORQUE = {"geodesic": "none", "hinge": "self", "exact": "self", "potential": "self"}
-OPTIONS = ("project", "drift_tol", "on_drift", "input_tol")
+OPTIONS = ("project", "project_tangent", "drift_tol", "on_drift", "input_tol")
 COMMON = ("torque", "mu", "nu", "W", "r", "R", "rod_mass", "gamma", "Omega")
 
 

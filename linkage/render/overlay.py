@@ -88,18 +88,25 @@ def text_lines(t: float, W: float, theta_dot: Sequence[float], header: str = "")
     return lines
 
 
+def text_width(lines: list[tuple[str, tuple]], line_h: int) -> int:
+    """Width in pixels of the widest of ``lines`` at ``line_h`` pixels."""
+    f = font(line_h)
+    return max(int(f.getlength(s)) for s, _ in lines)
+
+
 def draw_text(img, lines: list[tuple[str, tuple]], x: int, y: int, line_h: int, *, box: bool) -> None:
-    """Draw ``lines`` on PIL image ``img`` from (x, y); ``box``: a translucent backdrop first."""
+    """Draw ``lines`` on PIL image ``img`` from (x, y); ``box``: a translucent dark backdrop first."""
     from PIL import Image, ImageDraw
 
     f = font(line_h)
     step = round(line_h * 1.25)
     if box:
-        w = max(int(f.getlength(s)) for s, _ in lines) + line_h
+        w = text_width(lines, line_h) + line_h
         h = step * len(lines) + line_h // 2
-        overlay = img.crop((x - line_h // 2, y - line_h // 4, x - line_h // 2 + w, y - line_h // 4 + h))
-        dark = np.asarray(overlay, dtype=np.float32) * 0.35
-        img.paste(Image.fromarray(dark.astype(np.uint8)), (x - line_h // 2, y - line_h // 4))
+        x0, y0 = max(0, x - line_h // 2), max(0, y - line_h // 4)
+        region = img.crop((x0, y0, min(img.width, x0 + w), min(img.height, y0 + h)))
+        dark = np.asarray(region, dtype=np.float32) * 0.45
+        img.paste(Image.fromarray(dark.astype(np.uint8)), (x0, y0))
     d = ImageDraw.Draw(img)
     for i, (s, col) in enumerate(lines):
         d.text((x, y + i * step), s, fill=col, font=f)
@@ -302,9 +309,11 @@ class Overlay:
         if self.schwarz is not None and theta_new is not None and t_new is not None:
             self.schwarz.add(theta_new, t_new)
         if not L.panel:
+            # top right: the corner the mechanism leaves free (disk 1 is at the right, 2 and 3 left)
             img = Image.fromarray(view)
-            draw_text(img, text_lines(t, W, theta_dot, self.header), L.line_h, L.line_h // 2,
-                      L.line_h, box=True)
+            lines = text_lines(t, W, theta_dot, self.header)
+            x = max(L.line_h, L.width - text_width(lines, L.line_h) - L.line_h)
+            draw_text(img, lines, x, L.line_h // 2, L.line_h, box=True)
             return np.asarray(img)
         frame = np.empty((L.height, L.width, 3), np.uint8)
         frame[:, : L.view_w] = view

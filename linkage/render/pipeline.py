@@ -5,13 +5,11 @@ from __future__ import annotations
 import math
 import multiprocessing as mp
 import os
-import queue
 import sys
-import threading
 import time
 from collections import deque
 from collections.abc import Callable, Iterator
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -35,7 +33,8 @@ class VideoSettings:
     frame (None: :data:`DEFAULT_START_WITH_TORQUE` with a torque law, 0 without). panel : side
     panel (text + trajectory over the Schwarz surface) or a text overlay. camera : ``top``,
     ``tilted`` or a camera name of the model. quality : ``fast`` or ``default`` (MuJoCo's own).
-    workers : rendering processes (None: 2 if the machine has 2+ cores and the clip >= 48 frames).
+    aa : anti-aliasing of the fast quality: ``fxaa`` (edge blend), ``msaa`` (4x) or ``none``.
+    workers : rendering processes (None: min(4, cores / 2) on 4+ cores for clips of 48+ frames, else 1).
     trace : model time covered by the trace of P0 (0: none). seed : initial state. crf : x264 quality.
     """
 
@@ -48,6 +47,7 @@ class VideoSettings:
     panel: bool = True
     camera: str = "top"
     quality: str = "fast"
+    aa: str = "fxaa"
     workers: int | None = None
     trace: float = 30.0
     seed: int = 0
@@ -55,7 +55,7 @@ class VideoSettings:
 
     def check(self) -> VideoSettings:
         """Validate (``ValueError`` naming the option and its valid range); returns self."""
-        from linkage.render.renderer import QUALITIES
+        from linkage.render.renderer import AA_MODES, QUALITIES
         from linkage.render.video import check_size
 
         check_size(self.width, self.height)
@@ -68,6 +68,8 @@ class VideoSettings:
             raise ValueError(f"trace must be a finite time >= 0 (model time units; 0 = none), got {self.trace!r}")
         if self.quality not in QUALITIES:
             raise ValueError(f"quality must be one of {', '.join(QUALITIES)}, got {self.quality!r}")
+        if self.aa not in AA_MODES:
+            raise ValueError(f"aa (anti-aliasing) must be one of {', '.join(AA_MODES)}, got {self.aa!r}")
         if self.workers is not None and not (isinstance(self.workers, int) and 1 <= self.workers <= 64):
             raise ValueError(f"workers must be an integer in 1..64, got {self.workers!r}")
         if self.nframes < 1:
@@ -91,7 +93,8 @@ class VideoSettings:
         if self.workers is not None:
             return self.workers
         cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-        return 2 if cores >= 2 and self.nframes >= 48 else 1
+        # llvmpipe already rasterises on every core, so extra processes pay only with cores to spare
+        return min(4, cores // 2) if cores >= 4 and self.nframes >= 48 else 1
 
 
 def _positive(name: str, v, hi: float) -> None:
@@ -216,19 +219,29 @@ def simulate(system, settings: VideoSettings, *, progress: Callable[[float], Non
 _WORKER: dict = {}
 
 
-def _make_renderer(scene, width: int, height: int, quality: str, camera: str):
+def _make_renderer(scene, width: int, height: int, quality: str, camera: str, aa: str = "fxaa"):
     from linkage.render.renderer import FrameRenderer
 
     cam = scene.camera(camera, width / height)
-    return FrameRenderer(scene.model, width, height, quality=quality, camera=cam)
+    return FrameRenderer(scene.model, width, height, quality=quality, camera=cam, aa=aa)
 
 
-def _worker_init(scene, width: int, height: int, quality: str, camera: str) -> None:
-    import mujoco
+def _worker_init(scene, width: int, height: int, quality: str, camera: str, aa: str) -> None:
+    # one rasteriser thread per process: the processes share the cores, not llvmpipe's threads
+    os.environ.setdefault("LP_NUM_THREADS", "1")
+    try:
+        import mujoco
 
-    _WORKER["scene"] = scene
-    _WORKER["renderer"] = _make_renderer(scene, width, height, quality, camera)
-    _WORKER["data"] = mujoco.MjData(_WORKER["renderer"].model)
+        _WORKER["scene"] = scene
+        _WORKER["renderer"] = _make_renderer(scene, width, height, quality, camera, aa)
+        _WORKER["data"] = mujoco.MjData(_WORKER["renderer"].model)
+    except Exception as exc:  # reported by the first task, not by a dead, respawned worker
+        _WORKER["error"] = f"rendering worker failed to start: {type(exc).__name__}: {exc}"
+
+
+def _worker_check() -> None:
+    if "error" in _WORKER:
+        raise RuntimeError(_WORKER["error"])
 
 
 def _render_one(renderer, data, scene, qpos: np.ndarray, trace: np.ndarray | None) -> np.ndarray:
@@ -241,21 +254,23 @@ def _render_one(renderer, data, scene, qpos: np.ndarray, trace: np.ndarray | Non
 
 
 def _worker_info(_=None) -> str:
+    _worker_check()
     return _WORKER["renderer"].gl_info()
 
 
 def _worker_render(task) -> np.ndarray:
+    _worker_check()
     qpos, trace = task
     return _render_one(_WORKER["renderer"], _WORKER["data"], _WORKER["scene"], qpos, trace)
 
 
-def _worker_env() -> None:
-    # one rasteriser thread per process: the processes share the cores, not llvmpipe's threads
-    os.environ.setdefault("LP_NUM_THREADS", "1")
-
-
 class _Frames:
-    """Ordered stream of rendered views, serial (this process) or from a pool of spawned processes."""
+    """Ordered stream of rendered views, serial (this process) or from spawned worker processes.
+
+    Workers: a ``ProcessPoolExecutor`` (a worker that cannot start breaks the pool with an error
+    instead of being respawned forever) fed through a window of ``2 * nworkers`` frames, so the
+    caller's simulation runs while the workers render.
+    """
 
     def __init__(self, scene, settings: VideoSettings, view_w: int, nworkers: int):
         self.scene, self.settings, self.view_w, self.nworkers = scene, settings, view_w, nworkers
@@ -268,40 +283,44 @@ class _Frames:
 
         s = self.settings
         if self.nworkers == 1:
-            self._local = _make_renderer(self.scene, self.view_w, s.height, s.quality, s.camera)
+            self._local = _make_renderer(self.scene, self.view_w, s.height, s.quality, s.camera, s.aa)
             self._data = mujoco.MjData(self._local.model)
             self.gl_info = self._local.gl_info()
         else:
-            ctx = mp.get_context("spawn")
-            old = os.environ.get("LP_NUM_THREADS")
-            _worker_env()
+            from concurrent.futures import ProcessPoolExecutor
+            from concurrent.futures.process import BrokenProcessPool
+
+            self._pool = ProcessPoolExecutor(
+                self.nworkers, mp_context=mp.get_context("spawn"), initializer=_worker_init,
+                initargs=(self.scene, self.view_w, s.height, s.quality, s.camera, s.aa))
             try:
-                self._pool = ctx.Pool(self.nworkers, initializer=_worker_init,
-                                      initargs=(self.scene, self.view_w, s.height, s.quality, s.camera))
-                self.gl_info = self._pool.apply(_worker_info)
-            finally:
-                if old is None:
-                    os.environ.pop("LP_NUM_THREADS", None)
-                else:
-                    os.environ["LP_NUM_THREADS"] = old
+                self.gl_info = self._pool.submit(_worker_info).result()
+            except BrokenProcessPool as exc:
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                raise RuntimeError(
+                    f"the {self.nworkers} rendering processes could not start ({exc}); from a script, "
+                    "call render_video under `if __name__ == \"__main__\":` (they are spawned), or "
+                    "pass workers=1") from None
         return self
 
     def map(self, tasks: Iterator[tuple[np.ndarray, np.ndarray | None]]) -> Iterator[np.ndarray]:
         if self._local is not None:
             for qpos, trace in tasks:
                 yield _render_one(self._local, self._data, self.scene, qpos, trace)
-        else:
-            yield from self._pool.imap(_worker_render, tasks, chunksize=2)
+            return
+        window: deque = deque()
+        for task in tasks:
+            window.append(self._pool.submit(_worker_render, task))
+            if len(window) >= 2 * self.nworkers:
+                yield window.popleft().result()
+        while window:
+            yield window.popleft().result()
 
     def __exit__(self, *exc) -> None:
         if self._local is not None:
             self._local.close()
         if self._pool is not None:
-            if exc[0] is None:
-                self._pool.close()
-            else:
-                self._pool.terminate()
-            self._pool.join()
+            self._pool.shutdown(wait=True, cancel_futures=exc[0] is not None)
 
 
 def header_text(system) -> str:
@@ -352,22 +371,19 @@ class VideoJob:
     def frames(self, data) -> Iterator[tuple[FrameData, np.ndarray]]:
         """Render (in ``nworkers`` processes) and compose the frames of ``data`` (FrameData, in order)."""
         overlay = Overlay(self.layout, header_text(self.system), t_start=self.t_first, t_end=self.t_last)
-        pending: queue.Queue = queue.Queue()
+        pending: deque = deque()
         trail: deque = deque(maxlen=max(self.trace_n + 1, 1))
-        lock = threading.Lock()
 
         def tasks():
             for fd in data:
-                with lock:
-                    trail.extend(fd.p0_new)
-                    trace = np.array(trail) if self.trace_n > 0 else None
-                pending.put(fd)
-                yield fd.qpos, trace
+                trail.extend(fd.p0_new)
+                pending.append(fd)
+                yield fd.qpos, (np.array(trail) if self.trace_n > 0 else None)
 
         with _Frames(self.scene, self.settings, self.layout.view_w, self.nworkers) as fr:
             self.gl_info = fr.gl_info
             for view in fr.map(tasks()):
-                fd = pending.get()
+                fd = pending.popleft()
                 yield fd, overlay.compose(view, fd.t, fd.W, fd.x[3:], fd.theta_new, fd.t_new)
 
 
@@ -410,8 +426,3 @@ def render_video(system, out, settings: VideoSettings, *, progress: bool | None 
         "frames_per_s": frames / wall if wall > 0 else float("nan"),
         "model_missing": list(job.scene.missing), "settings": asdict(settings),
     }
-
-
-def with_overrides(settings: VideoSettings, **kw) -> VideoSettings:
-    """A copy of ``settings`` with the keyword fields given (None values ignored)."""
-    return replace(settings, **{k: v for k, v in kw.items() if v is not None})

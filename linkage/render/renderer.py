@@ -11,6 +11,8 @@ import numpy as np
 from linkage.render.backend import gl_context_class, select_backend
 
 QUALITIES = ("fast", "default")
+#: Anti-aliasing of the fast quality: post-process edge blend, multisampling, none.
+AA_MODES = ("fxaa", "msaa", "none")
 
 
 @dataclass(frozen=True)
@@ -49,29 +51,33 @@ def _set_camera(model, cam, spec: CameraSpec) -> None:
 class FrameRenderer:
     """Render ``(height, width, 3)`` uint8 frames of ``model`` off screen.
 
-    quality ``"fast"``: no shadows, reflections or skybox, 2x multisampling (cheap anti-aliasing
-    that software rasterisers handle well), a key light if the model has none; ``"default"``:
-    MuJoCo's defaults
+    quality ``"fast"``: no shadows, reflections or skybox, a key light if the model has none, and
+    anti-aliasing ``aa``: ``"fxaa"`` (no multisampling, a cheap edge blend after read-back,
+    :mod:`linkage.render.aa`), ``"msaa"`` (``samples``-fold multisampling, default 4) or ``"none"``;
+    ``"default"``: MuJoCo's defaults
     (the model's ``visual`` settings: shadows, reflections, skybox, ``offsamples``).
     The model is copied (its offscreen buffer is enlarged to fit) and never modified.
     ``decorate(scene)`` (optional) appends user geoms to the ``MjvScene`` after each update.
     """
 
     def __init__(self, model, width: int, height: int, *, quality: str = "fast",
-                 camera: CameraSpec | None = None, samples: int | None = None,
+                 camera: CameraSpec | None = None, samples: int | None = None, aa: str = "fxaa",
                  max_extra_geoms: int = 2000, backend: str | None = None) -> None:
         import mujoco
 
         if quality not in QUALITIES:
             raise ValueError(f"quality must be one of {', '.join(QUALITIES)}, got {quality!r}")
+        if aa not in AA_MODES:
+            raise ValueError(f"aa (anti-aliasing) must be one of {', '.join(AA_MODES)}, got {aa!r}")
         if samples is not None and not (isinstance(samples, int) and 0 <= samples <= 16):
             raise ValueError(f"samples (multisampling) must be an int in 0..16, got {samples!r}")
         self.width, self.height, self.quality = int(width), int(height), quality
         m = copy.deepcopy(model)
         m.vis.global_.offwidth = max(int(m.vis.global_.offwidth), self.width)
         m.vis.global_.offheight = max(int(m.vis.global_.offheight), self.height)
+        self.aa = aa if quality == "fast" else "none"
         if quality == "fast":
-            m.vis.quality.offsamples = 2 if samples is None else samples
+            m.vis.quality.offsamples = (4 if samples is None else samples) if aa == "msaa" else 0
         elif samples is not None:
             m.vis.quality.offsamples = samples
         self.model = m
@@ -114,6 +120,11 @@ class FrameRenderer:
             add_key_light(self.scene)
         mujoco.mjr_render(self._rect, self.scene, self._ctx)
         mujoco.mjr_readPixels(self._buf, None, self._rect, self._ctx)
+        if self.aa == "fxaa":
+            from linkage.render.aa import edge_blend
+
+            self._aa_buf = edge_blend(self._buf, getattr(self, "_aa_buf", None))
+            return self._aa_buf[::-1].copy()
         return self._buf[::-1].copy()
 
     def gl_info(self) -> str:

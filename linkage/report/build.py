@@ -98,7 +98,8 @@ def build_report(out: str | os.PathLike, *, resolution_name: str = "quick", vide
     """Compute the report into folder ``out``; returns the results dict (also in ``out/results.json``).
 
     resolution_name : quick, full or tiny (:mod:`linkage.report.config`). video : render
-    ``linkage.mp4``. fresh : ignore the stored results of an earlier run (recompute all).
+    ``linkage.mp4``. fresh : ignore the stored results of an earlier run (recompute all but
+    the comparison's parts, which ``linkage.compare`` keeps in ``out/compare/*/cache``).
     workers / scheduler : where the sweeps run (see :class:`Context`). only : section keys to
     compute (default: all). An interrupted report keeps every finished computation in
     ``out/.cache`` and ``out/data/*.parts``; running it again resumes.
@@ -115,10 +116,13 @@ def build_report(out: str | os.PathLike, *, resolution_name: str = "quick", vide
     if outp.exists() and not outp.is_dir():
         raise ValueError(f"--out {str(outp)!r} exists and is not a folder; give a folder name")
     outp.mkdir(parents=True, exist_ok=True)
+    from linkage.report import figures
+
+    figures.configure(res.dpi)
     say = log or _stderr
     cache = ResultCache(outp / ".cache", enabled=not fresh)
     ctx = Context(out=outp, res=res, cache=cache, log=say, progress=progress, workers=workers,
-                  scheduler=scheduler, video=video)
+                  scheduler=scheduler, video=video, fresh=fresh)
     ctx.fig_dir.mkdir(exist_ok=True)
     started = datetime.datetime.now().isoformat(timespec="seconds")
     t0 = time.perf_counter()

@@ -40,7 +40,9 @@ class Resolution:
     angle_T : recorded time of one angle histogram (Figs. 5, 9, 14, 24).
     twin_* : the MuJoCo twin (its runs cost ~ 25 us of CPU per engine step of 1e-3).
     stated_lyap_T : the geodesic flow and the energy-surface oscillator (kappa = 0.70).
-    video_* : the rendered video. compare_quick : passed to linkage.compare.run_comparison.
+    video_* : the rendered video. dpi : of the PNG figures. compare_quick, compare_parts : passed to
+    linkage.compare.run_comparison (its statistics and softness parts cost minutes of twin time
+    each, so the quick report runs only the trajectory and convergence parts).
     """
 
     name: str
@@ -72,7 +74,9 @@ class Resolution:
     video_fps: float
     video_size: tuple[int, int]
     compare_quick: bool
+    compare_parts: tuple[str, ...] = ("trajectory", "convergence", "statistics", "softness")
     blocks: int = 10
+    dpi: int = 110
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready copy (tuples become lists)."""
@@ -92,6 +96,7 @@ QUICK = Resolution(
     twin_orbit_T=400.0, twin_energy_mu=(0.06, 0.39), twin_energy_T=150.0,
     twin_energy_transient=150.0, twin_lyap_T=60.0, twin_angle_T=0.0,
     video_seconds=4.0, video_fps=15.0, video_size=(480, 360), compare_quick=True,
+    compare_parts=("trajectory", "convergence"),
 )
 
 FULL = Resolution(
@@ -120,7 +125,8 @@ TINY = Resolution(
     angle_T=8.0, angle_transient=5.0, stated_lyap_T=10.0,
     twin_orbit_T=4.0, twin_energy_mu=(0.06,), twin_energy_T=2.0, twin_energy_transient=1.0,
     twin_lyap_T=2.0, twin_angle_T=0.0,
-    video_seconds=0.4, video_fps=10.0, video_size=(160, 120), compare_quick=True, blocks=2,
+    video_seconds=0.4, video_fps=10.0, video_size=(160, 120), compare_quick=True,
+    compare_parts=("trajectory",), blocks=2, dpi=40,
 )
 
 RESOLUTIONS = {r.name: r for r in (QUICK, FULL, TINY)}

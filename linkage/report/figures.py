@@ -25,11 +25,21 @@ LABEL = {
     "lyap": r"Lyapunov exponents $\Lambda_k$ (1 / time unit)",
     "omega": r"angular frequency $\omega$ (rad per time unit)",
     "psd": r"power spectral density (dB, dimensionless)",
-    "phi": r"angle $\varphi$ between stable and unstable subspaces (degrees)",
+    "phi": r"angle $\varphi$ (degrees)",
     "density": "probability density (1 / degree)",
     "u1": r"$u_1$ (dimensionless)",
 }
+#: Resolution of the PNGs (dots per inch); :func:`configure` changes it.
+DPI = 110
 COLORS = ("#1f4e9c", "#c0392b", "#2e8b57", "#8e44ad", "#d35400", "#16a085", "#7f8c8d")
+
+
+def configure(dpi: int) -> None:
+    """Set the PNG resolution (dots per inch) of the figures drawn from now on."""
+    global DPI
+    if not (isinstance(dpi, int) and 20 <= dpi <= 600):
+        raise ValueError(f"dpi must be an integer in 20..600, got {dpi!r}")
+    DPI = dpi
 
 
 def plt():
@@ -39,7 +49,7 @@ def plt():
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as pyplot
 
-    pyplot.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "font.size": 9,
+    pyplot.rcParams.update({"figure.dpi": DPI, "savefig.dpi": DPI, "font.size": 9,
                             "axes.titlesize": 9.5, "legend.fontsize": 7.5, "svg.fonttype": "none",
                             "axes.grid": True, "grid.alpha": 0.25})
     return pyplot
@@ -134,22 +144,28 @@ def transient_figure(panels: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]
 
 
 def spectrum_figure(panels: list[tuple[str, np.ndarray, np.ndarray]], out_dir, stem: str,
-                    suptitle: str, *, omega_max: float | None = None) -> str:
-    """Power spectra in dB versus angular frequency: panels ``(label, omega (m,), P (m,))`` overlaid."""
+                    suptitle: str, *, omega_max: float | tuple[float, ...] | None = None) -> str:
+    """Power spectra in dB versus angular frequency: panels ``(label, omega (m,), P (m,))`` overlaid.
+
+    ``omega_max``: the upper limit of the frequency axis, or several (one subplot each).
+    """
     pyplot = plt()
-    fig, ax = pyplot.subplots(figsize=(6.2, 3.6))
-    for i, (label, om, P) in enumerate(panels):
-        P = np.asarray(P, dtype=float)
-        ref = P[1:].max() if P.size > 1 and P[1:].max() > 0 else 1.0
-        ax.plot(om[1:], 10 * np.log10(np.maximum(P[1:], 1e-300) / ref), lw=0.8,
-                color=COLORS[i % len(COLORS)], label=label)
-    if omega_max is not None:
-        ax.set_xlim(0, omega_max)
-    ax.set_ylim(bottom=-70, top=5)
-    ax.set_xlabel(LABEL["omega"])
-    ax.set_ylabel("power spectral density\n(dB below its maximum)")
-    ax.set_title(suptitle)
-    ax.legend(frameon=False)
+    limits = omega_max if isinstance(omega_max, tuple) else (omega_max,)
+    fig, axes = pyplot.subplots(1, len(limits), figsize=(6.2 if len(limits) == 1 else 4.4 * len(limits), 3.6),
+                                squeeze=False)
+    for ax, lim in zip(axes[0], limits):
+        for i, (label, om, P) in enumerate(panels):
+            P = np.asarray(P, dtype=float)
+            ref = P[1:].max() if P.size > 1 and P[1:].max() > 0 else 1.0
+            ax.plot(om[1:], 10 * np.log10(np.maximum(P[1:], 1e-300) / ref), lw=0.8,
+                    color=COLORS[i % len(COLORS)], label=label)
+        if lim is not None:
+            ax.set_xlim(0, lim)
+        ax.set_ylim(bottom=-70, top=5)
+        ax.set_xlabel(LABEL["omega"])
+        ax.legend(frameon=False)
+    axes[0, 0].set_ylabel("power spectral density\n(dB below its maximum)")
+    fig.suptitle(suptitle, fontsize=10)
     fig.tight_layout()
     return save(fig, out_dir, stem)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import html
 import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -140,12 +141,27 @@ th{background:#f3f3f3}.paper{background:#f7f7fb;border-left:4px solid #88a;paddi
 pre{background:#f6f6f6;padding:.6em;overflow:auto}.small{font-size:.8em;color:#666}"""
 
 
+_LINK = re.compile(r"\[([^\]]+)\]\(([^)\s]+)\)")
+_BOLD = re.compile(r"\*\*([^*]+)\*\*")
+_ITAL = re.compile(r"(?<![*\w])\*([^*\s][^*]*)\*(?![*\w])")
+_CODE = re.compile(r"`([^`]+)`")
+
+
+def inline_html(text: str) -> str:
+    """``text`` escaped for HTML, with the inline Markdown the page uses: links, **bold**, *italic*, `code`."""
+    out = html.escape(str(text), quote=False)
+    out = _CODE.sub(r"<code>\1</code>", out)
+    out = _LINK.sub(lambda m: f'<a href="{html.escape(m.group(2))}">{m.group(1)}</a>', out)
+    out = _BOLD.sub(r"<b>\1</b>", out)
+    return _ITAL.sub(r"<i>\1</i>", out)
+
+
 def render_html(sections: list[Section], meta: dict[str, Any]) -> str:
     """The same page as a self-contained HTML document (images linked, not embedded)."""
     _check(sections)
-    e = html.escape
+    e = inline_html
     out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-           f"<title>{e(meta.get('title', 'Report'))}</title><style>{_CSS}</style></head><body>",
+           f"<title>{html.escape(meta.get('title', 'Report'))}</title><style>{_CSS}</style></head><body>",
            f"<h1>{e(meta.get('title', 'Report'))}</h1>"]
     out += [f"<p>{e(p)}</p>" for p in meta.get("subtitle", [])]
     facts = meta.get("facts", [])
@@ -166,15 +182,16 @@ def render_html(sections: list[Section], meta: dict[str, Any]) -> str:
         if s.intro:
             out.append(f"<p>{e(s.intro)}</p>")
         if s.error:
-            out.append(f"<pre>{e(s.error)}</pre>")
+            out.append(f"<pre>{html.escape(s.error)}</pre>")
         for it in s.items:
             out.append(f'<h3 id="{_anchor(it.key)}">{e(it.title)}'
                        f'<span class="status">{e(_badge(it.status).strip(" *"))}</span></h3>')
             if it.paper:
                 out.append(f'<p class="paper"><b>Paper.</b> {e(it.paper)}</p>')
             for f in it.figures:
-                out.append(f'<p><img src="{e(f)}" alt="{e(Path(f).stem)}"><br><span class="small">'
-                           f'<a href="{e(f)}">{e(Path(f).name)}</a> · <a href="{e(svg_of(f))}">SVG</a>'
+                a = html.escape
+                out.append(f'<p><img src="{a(f)}" alt="{a(Path(f).stem)}"><br><span class="small">'
+                           f'<a href="{a(f)}">{a(Path(f).name)}</a> · <a href="{a(svg_of(f))}">SVG</a>'
                            f"</span></p>")
             if it.text:
                 out.append(f'<p class="measured"><b>Measured.</b> {e(it.text)}</p>')

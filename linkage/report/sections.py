@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import os
 import traceback
 from collections.abc import Callable
 from pathlib import Path
@@ -46,22 +47,22 @@ def coverage(theta: np.ndarray, n: int = 24) -> float:
     return float(seen[reach].mean())
 
 
-def power_share(P: np.ndarray, band: float = 0.99, frac: float = 0.02, kmin: int = 4) -> float:
-    """Share of the in-band power held by its strongest bins (DC excluded): 1 for a line spectrum.
+def peak_prominence_db(P: np.ndarray, half_width: int = 8, floor_db: float = 40.0) -> float:
+    """Height (dB) of the most prominent spectral line above the running median of the spectrum.
 
-    The band is the lowest frequencies holding ``band`` of the power; the strongest
-    ``max(kmin, frac * bins in band)`` bins of it are counted. A continuous spectrum spreads its
-    power (share ~ a few times ``frac``); a periodic signal puts almost all of it into a few
-    bins (a Hann-windowed line covers about 4), share near 1.
+    The running median over ``2 half_width + 1`` bins follows a smooth continuous spectrum, whatever
+    its slope, so a continuous spectrum gives a few dB (the scatter of the estimate), a line of a
+    periodic signal tens of dB. Only bins within ``floor_db`` of the maximum count (DC excluded).
     """
+    from scipy.ndimage import median_filter
+
     p = np.asarray(P, dtype=float)[1:]
-    tot = p.sum()
-    if not tot > 0:
+    if not (p.size > 2 * half_width and p.max() > 0):
         return float("nan")
-    nb = int(np.searchsorted(np.cumsum(p) / tot, band)) + 1
-    inb = np.sort(p[:nb])[::-1]
-    k = min(nb, max(kmin, round(frac * nb)))
-    return float(inb[:k].sum() / inb.sum())
+    db = 10.0 * np.log10(np.maximum(p, p.max() * 1e-30))
+    med = median_filter(db, size=2 * half_width + 1, mode="nearest")
+    live = db >= db.max() - floor_db
+    return float(np.max((db - med)[live]))
 
 
 def band_omega(omega: np.ndarray, P: np.ndarray, band: float = 0.99) -> float:
@@ -202,7 +203,7 @@ def schwarz_trajectories(ctx: Context) -> Section:
                               ("29", "circuit-averaged", CIRC),
                               ("21", "potential", {"torque": "self", "mu": CIRC["mu"], "nu": CIRC["nu"]})):
         o = T.orbit(ctx, f"fig22_{name}", name, params, T=r.orbit_T, transient=r.orbit_transient,
-                    sample_dt=0.1)
+                    sample_dt=0.1, keep=("X", "obs_G", "obs_W"))
         panels.append((f"({key}) {name}", o["X"][:, :3]))
         it.numbers[f"({key})"] = {"rms_G": rms(o["obs_G"]), "W_mean": float(np.mean(o["obs_W"])),
                                   "coverage": coverage(o["X"])}
@@ -222,18 +223,18 @@ def power_spectra(ctx: Context) -> Section:
     r = ctx.res
     sec = Section("spectra", "Power spectra (Figs. 2, 21)",
                   "Welch estimates (Hann window, half overlap), in dB below each spectrum's maximum. "
-                  "'Peak share' is the fraction of the power (within the band that holds 99 % of it) "
-                  "in its strongest 2 % of frequency bins (at least 4): near 1 for a periodic signal, "
-                  "a few times 0.02 for a continuous spectrum.")
+                  "'Strongest line' is the height of the most prominent peak above the running median "
+                  "of the spectrum (17 bins, within 40 dB of the maximum): a few dB for a continuous "
+                  "spectrum (the scatter of the estimate), tens of dB for the lines of a periodic signal.")
     nper = 4096 if r.name != "tiny" else 256
     it = Item("fig02", "Fig. 2 — power spectrum of cos θ1 of the geodesic flow at W = 0.3",
               "The spectrum of cos θ1 of (8), (9) at W = 0.3 is continuous, as for chaos.")
     o = T.orbit(ctx, "fig02_geodesic", "geodesic", {"W": C.W_GEODESIC}, T=r.spectrum_T, transient=0.0,
-                sample_dt=0.1)
+                sample_dt=0.1, keep=("obs_cos_theta1",))
     h = float(o["t"][1] - o["t"][0])
     om, P = spectrum_of(o["obs_cos_theta1"], h, nper)
     panels = [("(8), (9) geodesic flow", om, P)]
-    it.numbers["geodesic"] = {"peak_share": power_share(P), "omega_99": band_omega(om, P),
+    it.numbers["geodesic"] = {"peak_db": peak_prominence_db(P), "omega_99": band_omega(om, P),
                               "peak_omega": float(om[1:][np.argmax(P[1:])]), "T": r.spectrum_T,
                               "sample_dt": h}
     try:
@@ -242,7 +243,7 @@ def power_spectra(ctx: Context) -> Section:
         ht = float(tw["t"][1] - tw["t"][0])
         omt, Pt = spectrum_of(tw["obs_cos_theta1"], ht, min(nper, len(tw["t"]) // 2))
         panels.append(("MuJoCo twin, no torque (r = 0.1)", omt, Pt))
-        it.numbers["twin"] = {"peak_share": power_share(Pt), "omega_99": band_omega(omt, Pt),
+        it.numbers["twin"] = {"peak_db": peak_prominence_db(Pt), "omega_99": band_omega(omt, Pt),
                               "peak_omega": float(omt[1:][np.argmax(Pt[1:])]), "T": r.twin_orbit_T}
     except Exception as exc:
         _twin_failed(it, "orbit", exc)
@@ -250,9 +251,9 @@ def power_spectra(ctx: Context) -> Section:
                                                 "Fig. 2: spectrum of cos θ1, W = 0.3", omega_max=6.0)))
     for k, v in it.numbers.items():
         if k != "errors":
-            it.rows.append(Row(f"{k}: peak share of the power", "continuous spectrum",
-                               fmt(v["peak_share"]), f"99 % of the power below ω = {fmt(v['omega_99'])}; "
-                               f"maximum at ω = {fmt(v['peak_omega'])}"))
+            it.rows.append(Row(f"{k}: strongest line above the continuum", "continuous spectrum",
+                               f"{v['peak_db']:.1f} dB", f"99 % of the power below ω = "
+                               f"{fmt(v['omega_99'])}; maximum at ω = {fmt(v['peak_omega'])}"))
     sec.items.append(it)
 
     it = Item("fig21", "Fig. 21 — power spectrum of u1 of the circuit model (27)",
@@ -262,20 +263,22 @@ def power_spectra(ctx: Context) -> Section:
     for key, name, params, obs in (("27", "circuit", {**CIRC, "Omega": C.CIRCUIT["Omega"]}, "obs_u1"),
                                    ("29", "circuit-averaged", CIRC, "obs_u1")):
         o = T.orbit(ctx, f"fig21_{name}", name, params, T=r.spectrum_T, transient=r.orbit_transient,
-                    sample_dt=0.05)
+                    sample_dt=0.05, keep=(obs,))
         h = float(o["t"][1] - o["t"][0])
         om, P = spectrum_of(o[obs], h, 2 * nper)
         panels.append((f"({key}) {name}: u1", om, P))
         low = om < 8.0
-        it.numbers[f"({key})"] = {"peak_share": power_share(P[low]), "omega_99": band_omega(om[low], P[low]),
+        it.numbers[f"({key})"] = {"peak_db": peak_prominence_db(P[low]),
+                                  "omega_99": band_omega(om[low], P[low]),
                                   "peak_omega": float(om[1:][np.argmax(P[1:])]), "T": r.spectrum_T}
     it.figures.append(ctx.fig(F.spectrum_figure(panels, ctx.fig_dir, "fig21_spectrum",
                                                 "Fig. 21: spectrum of u1, parameters (30)",
-                                                omega_max=45.0)))
+                                                omega_max=(4.0, 45.0))))
     for k, v in it.numbers.items():
-        it.rows.append(Row(f"{k}: peak share of the power (ω < 8)", "continuous, no pronounced peaks",
-                           fmt(v["peak_share"]), f"99 % of it below ω = {fmt(v['omega_99'])}; maximum "
-                           f"at ω = {fmt(v['peak_omega'])}"))
+        it.rows.append(Row(f"{k}: strongest line above the continuum (ω < 8)",
+                           "continuous, no pronounced peaks", f"{v['peak_db']:.1f} dB",
+                           f"99 % of the power below ω = {fmt(v['omega_99'])}; maximum at "
+                           f"ω = {fmt(v['peak_omega'])}"))
     it.text = ("The carrier of (27) appears as a narrow line at 2Ω ≈ 40.2 (u1 is driven by "
                "sin(Ωτ + θ) cos Ωτ); the averaged model (29) has none.")
     sec.items.append(it)
@@ -585,7 +588,8 @@ def lyapunov_vs_mu(ctx: Context) -> Section:
                                              "Fig. 8: hinge constraint, law (18), ν = 1.5",
                                              F.LABEL["lyap"], hline=0.0)))
     L = ds["lyapunov"].values
-    it.rows.append(_signature_row(L, ds["lyapunov_err"].values, "one +, one 0, two −", (1, 1, 2)))
+    it.rows.append(_signature_row(L, ds["lyapunov_err"].values, ds["mu"].values, "one +, one 0, two −",
+                                  (1, 1, 2)))
     sec.items.append(it)
 
     # ---- Fig. 13: potential
@@ -609,9 +613,19 @@ def lyapunov_vs_mu(ctx: Context) -> Section:
         Row("end of chaos (λ1 falls to 0)", "μ ≈ 0.54",
             "not within the grid" if mt is None else f"λ1 < {thresh:g} from μ = {mt:g} on",
             f"grid step {fmt(step)}"),
-        _signature_row(ds["lyapunov"].values[:1], ds["lyapunov_err"].values[:1],
-                       "one +, one 0, four − (smallest μ)", (1, 1, 4)),
     ]
+    mus = ds["mu"].values
+    L, E = ds["lyapunov"].values, ds["lyapunov_err"].values
+    small = mus <= 0.3
+    if small.any():
+        row = _signature_row(L[small], E[small], mus[small], "one +, one 0, four − (small μ)", (1, 1, 4))
+        row.quantity += " for μ ≤ 0.3"
+        it.rows.append(row)
+    if mt is not None:
+        cyc = mus >= mt
+        row = _signature_row(L[cyc], E[cyc], mus[cyc], "largest 0, the others − (limit cycle)", (0, 1, 5))
+        row.quantity += f" for μ ≥ {mt:g}"
+        it.rows.append(row)
     sec.items.append(it)
 
     # ---- Fig. 23: circuit (27)
@@ -625,7 +639,7 @@ def lyapunov_vs_mu(ctx: Context) -> Section:
     it.figures.append(ctx.fig(F.sweep_figure(_lyap_curves(ds, "(27)"), ctx.fig_dir, "fig23_lyapunov",
                                              "Fig. 23: circuit model (27), parameters (30) but μ",
                                              F.LABEL["lyap"], hline=0.0)))
-    it.rows.append(_signature_row(ds["lyapunov"].values, ds["lyapunov_err"].values,
+    it.rows.append(_signature_row(ds["lyapunov"].values, ds["lyapunov_err"].values, ds["mu"].values,
                                   "one +, two ≈ 0, four −", (1, 2, 4)))
     sec.items.append(it)
     return sec
@@ -658,10 +672,16 @@ def classify(L: np.ndarray, err: np.ndarray, rel: float = 0.1) -> tuple[int, int
     return int(np.sum((L > 0) & ~zero)), int(np.sum(zero)), int(np.sum((L < 0) & ~zero))
 
 
-def _signature_row(L: np.ndarray, err: np.ndarray, paper: str, want: tuple[int, int, int]) -> Row:
+def _signature_row(L: np.ndarray, err: np.ndarray, mus, paper: str, want: tuple[int, int, int]) -> Row:
+    """The row comparing the signatures (+, ~0, -) of the spectra L (n_mu, k) with ``want``."""
     sigs = [classify(L[i], err[i]) for i in range(L.shape[0])]
     good = sum(s == want for s in sigs)
-    text = "; ".join(f"{s[0]}+ {s[1]}0 {s[2]}−" for s in sigs)
+    groups: dict[tuple[int, int, int], list[float]] = {}
+    for s_, mu in zip(sigs, mus):
+        groups.setdefault(s_, []).append(float(mu))
+    text = "; ".join(f"({a} +, {b} ≈ 0, {c} −) at μ = {', '.join(f'{m:g}' for m in ms)}"
+                     if len(ms) < len(sigs) else f"({a} +, {b} ≈ 0, {c} −) at every μ"
+                     for (a, b, c), ms in groups.items())
     return Row("signature of the spectrum (+, ≈0, −)", paper, f"{good} of {len(sigs)} values of μ match",
                text)
 
@@ -736,7 +756,8 @@ def angle_histograms(ctx: Context) -> Section:
                        f"are finite differences of the engine; resolution {r.name}).")
         ncols = 3 if len(panels) == 6 else len(panels)
         it.figures.append(ctx.fig(F.angle_figure(panels, ctx.fig_dir, f"{key}_angles",
-                                                 title.split(" — ")[0] + ": angle histograms",
+                                                 title.split(" — ")[0] + ": angles φ between the "
+                                                 "unstable and the stable + neutral subspaces",
                                                  ncols=ncols)))
         sec.items.append(it)
     return sec
@@ -759,7 +780,7 @@ def circuit_waveforms(ctx: Context) -> Section:
                                    ("21", "potential", {"torque": "self", "mu": CIRC["mu"], "nu": CIRC["nu"]},
                                     "obs_theta_dot1")):
         o = T.orbit(ctx, f"fig20_{name}", name, params, T=r.waveform_T, transient=r.orbit_transient,
-                    sample_dt=0.02)
+                    sample_dt=0.02, keep=(obs,))
         u = o[obs]
         panels.append((f"({'abc'[len(panels)]}) model ({key}) {name}", o["t"], u))
         sgn = np.signbit(u)
@@ -784,7 +805,10 @@ def circuit_waveforms(ctx: Context) -> Section:
 def twin_vs_ode(ctx: Context) -> Section:
     """The comparison of the twin with the reduced equations (``linkage.compare.run_comparison``)."""
     sec = Section("compare", "The twin versus the reduced equations",
-                  "The MuJoCo twin (finite r, light rods) against the reduced ODE of the same torque law.")
+                  "The MuJoCo twin (finite r, light rods, soft loop closure) against the exact "
+                  "reduced model at the same r and the hinge model (8), (13) at r → 0, with the same "
+                  "torque law: trajectories, convergence orders, statistics of W, exponents, angles "
+                  "and spectra with significance tests (linkage.compare).")
     try:
         mod = importlib.import_module("linkage.compare")
         run = mod.run_comparison
@@ -793,12 +817,25 @@ def twin_vs_ode(ctx: Context) -> Section:
         sec.error = (f"linkage.compare.run_comparison is not available ({type(exc).__name__}: {exc}); "
                      "this section is filled in once the comparison package exists.")
         return sec
-    for key, torque, mu in (("compare_self", "self", C.MU_SELF), ("compare_energy", "energy", C.MU_ENERGY)):
+    cases = [("compare_self", "self", C.MU_SELF)]
+    if ctx.res.name == "full":
+        cases.append(("compare_energy", "energy", C.MU_ENERGY))
+    for key, torque, mu in cases:
         out_dir = ctx.out / "compare" / key
         out_dir.mkdir(parents=True, exist_ok=True)
-        it = Item(key, f"Twin versus ODE, law ({'18' if torque == 'self' else '15'}), μ = {mu:g}, ν = {C.NU:g}")
+        for old in [*out_dir.glob("*.png"), *out_dir.glob("*.svg")]:  # figures of an earlier run
+            old.unlink()
+        law = "18" if torque == "self" else "15"
+        it = Item(key, f"Twin versus ODE, law ({law}), μ = {mu:g}, ν = {C.NU:g}",
+                  "The paper has no twin: it assumes massless rods and r → 0, where the linkage's "
+                  "equations of motion reduce exactly to (8), (13).")
+        ctx.log(f"  run_comparison({torque!r}, {mu:g}, {C.NU:g}) ...")
+        kw: dict[str, Any] = {"torque": torque, "mu": mu, "nu": C.NU, "out_dir": out_dir,
+                              "quick": ctx.res.compare_quick, "parts": tuple(ctx.res.compare_parts)}
+        if ctx.res.name == "tiny":
+            kw["preset"] = "smoke"
         try:
-            res = run(torque=torque, mu=mu, nu=C.NU, out_dir=out_dir, quick=ctx.res.compare_quick)
+            res = run(**kw)
         except Exception as exc:
             if isinstance(exc, KeyboardInterrupt):
                 raise
@@ -808,47 +845,63 @@ def twin_vs_ode(ctx: Context) -> Section:
             sec.items.append(it)
             continue
         it.numbers.update(_comparison_numbers(res))
-        pngs = sorted(out_dir.rglob("*.png"))
-        for p in pngs:
-            rel = p.relative_to(ctx.out).as_posix()
+        figs = [Path(f) for f in res.get("figures", [])] if isinstance(res, dict) else []
+        if not figs:
+            figs = sorted(out_dir.rglob("*.png"))
+        for p in figs:
+            p = p if p.is_absolute() else Path.cwd() / p
+            if p.suffix != ".png" or not p.exists():
+                continue
             svg = p.with_suffix(".svg")
             if not svg.exists():
                 _png_to_svg(p, svg)
-            it.figures.append(rel)
-        for k, v in _flat_scalars(it.numbers).items():
-            it.rows.append(Row(k, "(the paper has no twin)", fmt(v) if isinstance(v, float) else str(v)))
+            it.figures.append(os.path.relpath(p, ctx.out))
+        it.rows += _comparison_rows(res if isinstance(res, dict) else {})
+        summ = res.get("summary") if isinstance(res, dict) else None
+        if summ and Path(summ).exists():
+            it.text = f"Details: [{os.path.relpath(summ, ctx.out)}]({os.path.relpath(summ, ctx.out)})."
+        left = [p for p in ("trajectory", "convergence", "statistics", "softness")
+                if p not in ctx.res.compare_parts]
+        if left:
+            it.text += (f" Parts {', '.join(left)} are left out at resolution {ctx.res.name} (minutes "
+                        "of twin time each); --full runs them.")
         sec.items.append(it)
     if any(it.status == "failed" for it in sec.items):
         sec.status = "partial"
     return sec
 
 
+def _comparison_rows(res: dict[str, Any]) -> list[Row]:
+    rows: list[Row] = []
+    nt = "(the paper has no twin)"
+    for lab, m in (res.get("models") or {}).items():
+        parts = []
+        for k, name in (("W_mean", "⟨W⟩"), ("lambda1", "λ1"), ("phi_mean", "⟨φ⟩")):
+            v = m.get(k)
+            if isinstance(v, dict):
+                parts.append(f"{name} = {fmt(v.get('value'), v.get('err'))}")
+        if m.get("phi_min") is not None:
+            parts.append(f"min φ = {fmt(m['phi_min'])} rad")
+        rows.append(Row(f"model {lab}", nt, "; ".join(parts)))
+    v = res.get("verdicts") or {}
+    for pair, text in (v.get("agreement") or {}).items():
+        rows.append(Row(f"statistics agree: {pair}", nt, str(text), "Holm-corrected tests"))
+    for study, o in (v.get("orders") or {}).items():
+        rows.append(Row(f"convergence order: {study}", nt, f"{o.get('observed')} (expected {o.get('expected')})",
+                        "ok" if o.get("ok") else "differs"))
+    for fam, ok in (v.get("r_match") or {}).items():
+        rows.append(Row(f"r-dependence matches: {fam}", nt, str(ok)))
+    if v.get("softness"):
+        rows.append(Row("softness of the loop closure", nt, str(v["softness"])))
+    return rows
+
+
 def _comparison_numbers(res: Any) -> dict[str, Any]:
     from linkage.cli.common import jsonable
 
-    if hasattr(res, "summary") and callable(res.summary):
-        res = res.summary()
-    elif hasattr(res, "__dataclass_fields__"):
-        import dataclasses
-
-        res = dataclasses.asdict(res)
     if not isinstance(res, dict):
         return {"result": str(res)}
-    return {k: v for k, v in jsonable(res).items()
-            if not (isinstance(v, list) and len(v) > 50)}
-
-
-def _flat_scalars(d: dict[str, Any], prefix: str = "", limit: int = 24) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        name = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(_flat_scalars(v, name + ".", limit))
-        elif isinstance(v, (int, float, bool)) or (isinstance(v, str) and len(v) < 60):
-            out[name] = v
-        if len(out) >= limit:
-            break
-    return dict(list(out.items())[:limit])
+    return jsonable(res)
 
 
 def _png_to_svg(png: Path, svg: Path) -> None:

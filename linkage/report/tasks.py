@@ -26,7 +26,7 @@ class Context:
     res : the :class:`Resolution`. cache : the :class:`ResultCache` of ``out/.cache``.
     log : one line of progress (stderr). progress : show the sweeps' progress bars.
     workers / scheduler : where sweeps run (None, None: in-process for quick and tiny, one process
-    per core for full). video : render the video.
+    per core for full). video : render the video. fresh : recompute the sweeps (once each).
     """
 
     out: Path
@@ -37,7 +37,9 @@ class Context:
     workers: int | None = None
     scheduler: str | None = None
     video: bool = True
+    fresh: bool = False
     _client: Any = None
+    _refreshed: set = dataclasses.field(default_factory=set)
     _cluster: Any = None
 
     @property
@@ -96,14 +98,16 @@ def _interrupted(what: str) -> None:
 
 
 def orbit(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: float,
-          transient: float, sample_dt: float, dt: float | None = None, seed: int = 0) -> dict:
+          transient: float, sample_dt: float, dt: float | None = None, seed: int = 0,
+          keep: tuple[str, ...] | None = None) -> dict:
     """An orbit of ``system`` sampled every ~``sample_dt`` time units after ``transient``.
 
     Returns (cached) ``t`` (m,), ``X`` (m, n), ``dt`` (step used), ``every`` and ``obs_<key>``
-    (m,) for every observable of the system.
+    (m,) for every observable of the system; with ``keep`` only those of ``X`` and the
+    ``obs_<key>`` named there are stored (long runs: the spectra need one observable).
     """
     spec = {"kind": "orbit", "system": system, "params": params, "T": T, "transient": transient,
-            "sample_dt": sample_dt, "dt": dt, "seed": seed}
+            "sample_dt": sample_dt, "dt": dt, "seed": seed, "keep": None if keep is None else sorted(keep)}
 
     def fn() -> dict:
         from analysis.orbit import sample_orbit
@@ -118,6 +122,11 @@ def orbit(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: fl
         out = {"t": o.t, "X": o.X, "dt": h, "every": every, "wall_s": time.perf_counter() - t0}
         for k, v in s.observe(o.X, o.t).items():
             out[f"obs_{k}"] = np.asarray(v, dtype=float)
+        if keep is not None:
+            missing = sorted(set(keep) - set(out))
+            if missing:
+                raise ValueError(f"{task}: {system} has no {', '.join(missing)} to keep")
+            out = {k: v for k, v in out.items() if k in keep or k in ("t", "dt", "every", "wall_s")}
         return out
 
     return _timed(ctx, task, spec, fn)
@@ -195,8 +204,9 @@ def sweep(ctx: Context, name: str, system: str, quantity: str, mus: tuple[float,
     ctx.log(f"  sweep {name}: {quantity} of {system} at {len(mus)} values of mu ...")
     points = spec.points()
     store = PointStore(parts_dir(out))
-    fresh = False
-    if (store.folder / SPEC_FILE).exists():
+    fresh = ctx.fresh and name not in ctx._refreshed
+    ctx._refreshed.add(name)
+    if not fresh and (store.folder / SPEC_FILE).exists():
         try:
             fresh = json.loads((store.folder / SPEC_FILE).read_text()) != spec.identity()
         except ValueError:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -153,11 +154,14 @@ def run_batch(spec_dict: dict[str, Any], points: list[tuple[dict[str, float], in
     return results
 
 
-def bench_batch(ntwins: int = 8, T: float = 50.0, nthread: int = 0) -> dict[str, Any]:
-    """Time ``ntwins`` twin energy points one by one (one thread) and batched; check they agree.
+def bench_batch(ntwins: int = 8, T: float = 50.0, nthread: int = 0, repeats: int = 2) -> dict[str, Any]:
+    """Time ``ntwins`` twin energy points one by one (the twin's own System path, one at a time)
+    and batched on ``nthread`` threads (0: all cores), alternating, best of ``repeats``; check
+    that the two give the same numbers.
 
-    Returns ``twins``, ``T``, ``steps`` (engine steps per twin), ``one_by_one_s``, ``batch_s``,
-    ``speedup``, ``nthread`` and ``max_abs_diff`` (largest difference of the W statistics, 0 when
+    Returns ``twins``, ``T``, ``steps`` (engine steps per twin), ``one_by_one_s``, ``batch_s``
+    (wall), ``speedup``, ``one_by_one_cpu_s``, ``batch_cpu_s`` (CPU time of this process: equal
+    when batching adds no work), ``nthread`` and ``max_abs_diff`` (largest difference of the W statistics, 0 when
     the two paths are bit-identical).
     """
     import os
@@ -171,13 +175,18 @@ def bench_batch(ntwins: int = 8, T: float = 50.0, nthread: int = 0) -> dict[str,
     warm = SweepSpec("twin", "energy", ("mu",), ((0.06,),), fixed=spec.fixed,
                      settings={"T": 0.1, "transient": 0.0})
     run_point(warm.to_dict(), {"mu": 0.06}, 0)
-    t0 = time.perf_counter()
-    one = [run_point(spec.to_dict(), p.params, p.seed) for p in pts]
-    t_one = time.perf_counter() - t0
+    run_batch(warm.to_dict(), [({"mu": 0.06}, 0)], 1)
     nthread = nthread or (os.cpu_count() or 1)
-    t0 = time.perf_counter()
-    batched = run_batch(spec.to_dict(), [(p.params, p.seed) for p in pts], nthread)
-    t_batch = time.perf_counter() - t0
+    t_one = t_batch = c_one = c_batch = math.inf
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), time.process_time()
+        one = [run_point(spec.to_dict(), p.params, p.seed) for p in pts]
+        t_one = min(t_one, time.perf_counter() - t0)
+        c_one = min(c_one, time.process_time() - c0)
+        t0, c0 = time.perf_counter(), time.process_time()
+        batched = run_batch(spec.to_dict(), [(p.params, p.seed) for p in pts], nthread)
+        t_batch = min(t_batch, time.perf_counter() - t0)
+        c_batch = min(c_batch, time.process_time() - c0)
     diff = 0.0
     for a, r in zip(one, batched):
         if "record" not in r:
@@ -186,4 +195,5 @@ def bench_batch(ntwins: int = 8, T: float = 50.0, nthread: int = 0) -> dict[str,
             diff = max(diff, abs(float(d["values"]) - float(r["record"]["data"][name]["values"])))
     steps = round(T / one[0]["meta"]["dt"])
     return {"twins": ntwins, "T": T, "steps": steps, "one_by_one_s": t_one, "batch_s": t_batch,
-            "speedup": t_one / t_batch, "nthread": nthread, "max_abs_diff": diff}
+            "speedup": t_one / t_batch, "one_by_one_cpu_s": c_one, "batch_cpu_s": c_batch,
+            "nthread": nthread, "max_abs_diff": diff, "repeats": repeats}

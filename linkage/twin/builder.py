@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from linkage import geometry
+from linkage.twin import state as st
 
 #: The shipped model file (equal to ``to_xml(TwinParams())``, a test checks it).
 MODEL_DIR = Path(__file__).resolve().parents[2] / "models" / "triple_linkage"
@@ -187,8 +188,6 @@ def keyframe_state(p: TwinParams) -> tuple[np.ndarray, np.ndarray]:
     uniform direction's gradient flow). theta_dot: ``(0, 0.2, 0)`` projected on the tangent plane
     of the closure surface (a generic velocity at the scale sqrt(mu / nu) of the self-rotators).
     """
-    from linkage.twin import state as st
-
     theta = np.array([math.pi / 2.0 - 2.0 * math.pi * k / 3.0 for k in range(3)])
     theta = st.project_theta(theta, p.r, p.R)
     omega = st.project_omega(theta, np.array([0.0, 0.2, 0.0]), p.r, p.R)
@@ -197,8 +196,6 @@ def keyframe_state(p: TwinParams) -> tuple[np.ndarray, np.ndarray]:
 
 def build_spec(p: TwinParams | None = None) -> mujoco.MjSpec:
     """The :class:`mujoco.MjSpec` of the twin with parameters ``p`` (default :class:`TwinParams`)."""
-    from linkage.twin import state as st
-
     p = TwinParams() if p is None else p
     s = mujoco.MjSpec()
     s.modelname = "triple_linkage"

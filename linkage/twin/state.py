@@ -101,8 +101,31 @@ def rod_ends(qpos: np.ndarray, r: float, R: float) -> np.ndarray:
     return np.stack([ends.real, ends.imag], axis=-1)
 
 
+_CX = [float(c) for c in geometry.CENTRES[:, 0]]
+_CY = [float(c) for c in geometry.CENTRES[:, 1]]
+_AL = [float(a) for a in ALPHA]
+
+
+def _gap1(q, r: float, R: float) -> float:
+    """closure_gap of one qpos (6,), in plain floats (the per-call path of the system)."""
+    ex, ey = [], []
+    for k in range(3):
+        th = float(q[2 * k])
+        ph = _AL[k] + th + float(q[2 * k + 1])
+        cx, cy = _CX[k], _CY[k]
+        ct, sn = math.cos(th), math.sin(th)
+        # P_k = c_k (1 - r e^{i theta}) ; end = P_k + R e^{i phi}
+        ex.append(cx - r * (cx * ct - cy * sn) + R * math.cos(ph))
+        ey.append(cy - r * (cx * sn + cy * ct) + R * math.sin(ph))
+    d2 = math.hypot(ex[1] - ex[0], ey[1] - ey[0])
+    d3 = math.hypot(ex[2] - ex[0], ey[2] - ey[0])
+    return max(d2, d3) / R
+
+
 def closure_gap(qpos: np.ndarray, r: float, R: float) -> np.ndarray:
     """Closure residual of the mechanism relative to R: max_k |end_k - P0| / R over k = 2, 3; qpos (..., 6) -> (...)."""
+    if np.ndim(qpos) == 1:
+        return np.float64(_gap1(qpos, r, R))
     e = rod_ends(qpos, r, R)
     d2 = np.linalg.norm(e[..., 1, :] - e[..., 0, :], axis=-1)
     d3 = np.linalg.norm(e[..., 2, :] - e[..., 0, :], axis=-1)

@@ -57,6 +57,8 @@ class _Engine:
         self.nv = int(self.model.nv)
         self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         self.nstate = mujoco.mj_stateSize(self.model, self._spec)
+        if self.nstate != 1 + 2 * st.NQ:  # time, qpos, qvel: the layout _pack writes
+            raise RuntimeError(f"unexpected full-physics state size {self.nstate} of the twin model")
         self._rollout = mj_rollout.Rollout(nthread=0)
         self._rdata = mujoco.MjData(self.model)
         self.steps_taken = 0
@@ -87,21 +89,22 @@ class _Engine:
             self._fail("a non-finite state", t0, float(d.time))
         self._check_gap(d.qpos, t0, float(d.time))
 
-    def _check_gap(self, Q: np.ndarray, t0: float, t1: float) -> None:
+    def _check_gap(self, Q: np.ndarray, t0: float, t1: float) -> float:
+        """The largest closure gap of the qpos Q (6,) or (m, 6); refused above gap_tol."""
         gap = float(np.max(st.closure_gap(Q, self.p.r, self.p.R)))
         if not gap <= self.gap_tol:
             self._fail(f"a closure residual (rod-end gap / R) of {gap:.3g} > gap_tol = {self.gap_tol:g}",
                        t0, t1)
+        return gap
 
     def step(self, qpos: np.ndarray, qvel: np.ndarray, warm: np.ndarray | None, t: float,
              n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(qpos, qvel, qacc_warmstart) after ``n`` engine steps from the given state at time t."""
         m, d = self.model, self.data
-        mujoco.mj_resetData(m, d)
+        mujoco.mj_resetData(m, d)  # also clears the warning counters
         d.qpos[:] = qpos
         d.qvel[:] = qvel
-        if warm is not None:
-            d.qacc_warmstart[:] = warm
+        d.qacc_warmstart[:] = 0.0 if warm is None else warm
         d.time = t
         done = 0
         while done < n:
@@ -127,7 +130,8 @@ class _Engine:
         while k < nrec:
             c = min(nrec - k, step_cap // every)
             S, _ = self._rollout.rollout(self.model, self._rdata, s0, nstep=c * every,
-                                         initial_warmstart=None if warm is None else warm[None, :])
+                                         initial_warmstart=np.zeros((1, self.nv)) if warm is None
+                                         else warm[None, :])
             rec = S[0, every - 1 :: every]
             self._check_rollout(S, float(s0[0, 0]))
             self._check_gap(rec[:, 1 : 1 + st.NQ], float(s0[0, 0]), float(rec[-1, 0]))
@@ -153,23 +157,46 @@ class _Engine:
             self._fail("a diverged rollout (a warning stopped it, or a non-finite state)", t0,
                        float(np.nanmax(times)))
 
-    def final_states(self, Q: np.ndarray, V: np.ndarray, warm: np.ndarray | None, t: float,
-                     n: int) -> tuple[np.ndarray, np.ndarray]:
-        """(qpos (k, 6), qvel (k, 6)) after ``n`` steps from each of the k initial states (one rollout)."""
+    def final_states(self, Q: np.ndarray, V: np.ndarray, warm: np.ndarray, t: float,
+                     n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(qpos (k, 6), qvel (k, 6)) after ``n`` steps from each of k initial states, in one rollout.
+
+        All start from the warmstart ``warm`` (nv,). Returns also the final warmstart of the last
+        state (the rollouts run in order on one MjData).
+        """
+        k = Q.shape[0]
         S0 = self._pack(Q, V, t)
-        W = None if warm is None else np.broadcast_to(warm, (Q.shape[0], self.nv)).copy()
-        S, _ = self._rollout.rollout(self.model, self._rdata, S0, nstep=n, initial_warmstart=W)
+        W = np.ascontiguousarray(np.broadcast_to(warm, (k, self.nv)))
+        S = np.empty((k, n, self.nstate))
+        self._rollout.rollout([self.model] * k, [self._rdata], S0, None, skip_checks=True, nstep=n,
+                              initial_warmstart=W, state=S, sensordata=np.empty((k, n, 0)))
         self._check_rollout(S, t)
-        self.steps_taken += n * Q.shape[0]
+        self.steps_taken += n * k
         last = S[:, -1, :]
-        return last[:, 1 : 1 + st.NQ].copy(), last[:, 1 + st.NQ : 1 + 2 * st.NQ].copy()
+        return (last[:, 1 : 1 + st.NQ].copy(), last[:, 1 + st.NQ : 1 + 2 * st.NQ].copy(),
+                self._rdata.qacc_warmstart.copy())
 
 
 # --------------------------------------------------------------------------- residual ledger
 
 
+_MASK = (1 << 64) - 1
+
+
+def _row_hash1(x: np.ndarray) -> int:
+    """:func:`_row_hash` of one row, in Python integers (the per-call path)."""
+    h = 0xCBF29CE484222325
+    for u in np.ascontiguousarray(x, dtype=np.float64).view(np.uint64).tolist():
+        h ^= u
+        h = (h * 0x100000001B3) & _MASK
+        h ^= h >> 29
+    return h
+
+
 def _row_hash(X: np.ndarray) -> np.ndarray:
     """64-bit FNV-style hashes (m,) of the exact bytes of the rows of X (m, n) float64."""
+    if X.shape[0] == 1:
+        return np.array([_row_hash1(X[0])], dtype=np.uint64)
     u = np.ascontiguousarray(X, dtype=np.float64).view(np.uint64).reshape(X.shape[0], -1)
     h = np.full(X.shape[0], 0xCBF29CE484222325, dtype=np.uint64)
     prime = np.uint64(0x100000001B3)
@@ -321,15 +348,22 @@ class _TwinBase:
         return dQ / (2 * h), (V[:k] - V[k:]) / (2 * h)
 
     def _fd(self, q0: np.ndarray, v0: np.ndarray, warm, t: float, n: int, dQ: np.ndarray,
-            dV: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Centred differences (k, 6), (k, 6) of the n-step map's (qpos, qvel) along (dQ, dV) (k, 6)."""
+            dV: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Centred differences (k, 6), (k, 6) of the n-step map's (qpos, qvel) along (dQ, dV) (k, 6).
+
+        One rollout runs the 2k perturbed states and, last, the nominal one; returns also the
+        nominal (qpos, qvel, warmstart) after the n steps (the same numbers as ``step``).
+        """
         eps = self.fd_eps
         qw = q0 - TWO_PI * np.round(q0 / TWO_PI)  # the map is 2 pi-periodic: keep the digits for eps
-        Q = np.concatenate([qw + eps * dQ, qw - eps * dQ])
-        V = np.concatenate([v0 + eps * dV, v0 - eps * dV])
-        Qo, Vo = self._engine.final_states(Q, V, warm, t, n)
+        Q = np.concatenate([qw + eps * dQ, qw - eps * dQ, q0[None, :]])
+        V = np.concatenate([v0 + eps * dV, v0 - eps * dV, v0[None, :]])
+        w0 = np.zeros(self._engine.nv) if warm is None else warm
+        Qo, Vo, w1 = self._engine.final_states(Q, V, w0, t, n)
+        self._engine._check_gap(Qo[-1], t, t + n * self.timestep)
         k = dQ.shape[0]
-        return (Qo[:k] - Qo[k:]) / (2 * eps), (Vo[:k] - Vo[k:]) / (2 * eps)
+        J = (Qo[:k] - Qo[k : 2 * k]) / (2 * eps), (Vo[:k] - Vo[k : 2 * k]) / (2 * eps)
+        return J[0], J[1], (Qo[-1].copy(), Vo[-1].copy(), w1)
 
     @staticmethod
     def _check_V(V, dim: int) -> np.ndarray:
@@ -424,7 +458,7 @@ class TwinSystem(_TwinBase):
             self._cache.move_to_end(x.tobytes())
             while len(self._cache) > self.cache_size:
                 self._cache.popitem(last=False)
-        self._ledger.add(x[None, :], st.closure_gap(q, self.p.r, self.p.R)[None])
+        self._ledger.add(x[None, :], np.array([st.closure_gap(q, self.p.r, self.p.R)]))
         return x
 
     # ---------------------------------------------------------------- System interface
@@ -484,7 +518,9 @@ class TwinSystem(_TwinBase):
         the consistent lift) and carried by the engine's own step, +- fd_eps. The physical part
         costs 8 extra engine steps per step (the 4 basis directions, or 2 per column for k < 4);
         the rest, only if present, 4 more. Over long calls the map is composed from stretches of
-        at most FD_SEGMENT engine steps, re-expressed in the physical basis at each joint.
+        at most FD_SEGMENT engine steps, re-expressed in the physical basis at each joint (the
+        small constraint-violating part of the images, the closure's compliance, is dropped there
+        as the analysis drops it between calls).
         """
         check_step(dt, nsteps)
         k = self._engine.substeps(float(dt))
@@ -498,17 +534,19 @@ class TwinSystem(_TwinBase):
             x0 = st.disk_state(q, v)
             B = st.physical_basis(x0, self.p.r, self.p.R)
             Ct = B.T @ Vm
-            Rn = Vm - B @ Ct
-            scale = max(float(np.abs(Vm).max()), 1e-300)
-            normal = float(np.abs(Rn).max()) > 1e-10 * scale
+            if done == 0:
+                Rn = Vm - B @ Ct
+                scale = max(float(np.abs(Vm).max()), 1e-300)
+                normal = float(np.abs(Rn).max()) > 1e-10 * scale
+            else:  # a joint between stretches: re-expressed in the physical basis
+                normal = False
             if Vm.shape[1] < 4 and not normal:
                 U = B @ Ct
                 norms = np.linalg.norm(U, axis=0)
                 norms[norms == 0] = 1.0
                 dQ, dV = self._lift_derivative(x0, U / norms)
-                JQ, JV = self._fd(q, v, w, tt, n, dQ, dV)
-                JU = st.disk_state(JQ, JV).T * norms  # (6, k)
-                Vm = JU
+                JQ, JV, (q, v, w) = self._fd(q, v, w, tt, n, dQ, dV)
+                Vm = st.disk_state(JQ, JV).T * norms  # (6, k)
             else:
                 U = B
                 if normal:
@@ -516,10 +554,9 @@ class TwinSystem(_TwinBase):
                     Nb = np.linalg.qr(B, mode="complete")[0][:, 4:]
                     U = np.concatenate([B, Nb], axis=1)
                 dQ, dV = self._lift_derivative(x0, U)
-                JQ, JV = self._fd(q, v, w, tt, n, dQ, dV)
+                JQ, JV, (q, v, w) = self._fd(q, v, w, tt, n, dQ, dV)
                 JU = st.disk_state(JQ, JV).T  # (6, 4 or 6)
                 Vm = JU @ (U.T @ Vm)
-            q, v, w = self._engine.step(q, v, w, tt, n)
             tt += n * self.timestep
             done += n
         return self._remember(q, v, w), Vm
@@ -624,9 +661,8 @@ class TwinFullSystem(_TwinBase):
             norms[norms == 0] = 1.0
             U = Vm / norms
             dQ, dV = self.to_engine_batch(U.T)
-            JQ, JV = self._fd(q, v, w, tt, n, dQ, dV)
+            JQ, JV, (q, v, w) = self._fd(q, v, w, tt, n, dQ, dV)
             Vm = self.from_engine(JQ, JV).T * norms
-            q, v, w = self._engine.step(q, v, w, tt, n)
             tt += n * self.timestep
             done += n
         return self.from_engine(q, v), Vm

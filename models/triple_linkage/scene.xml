@@ -1,6 +1,7 @@
-<!-- Scene for the triple linkage: lights, cameras looking down the axles, a backdrop.
-     Loads unmodified in MuJoCo's tools, e.g. `python -m mujoco.viewer --mjcf=scene.xml`;
-     the keyframe "start" (Ctrl+Backspace... or the viewer's Load key) starts the self-oscillation. -->
+<!-- Scene of the triple linkage: lights, cameras looking down the axles, a backdrop.
+     Loads unmodified in MuJoCo's tools: `python -m mujoco.viewer --mjcf=scene.xml`. The model opens
+     at rest on a closed pose; load the keyframe "start" (Simulation panel, Key, Load) to watch the
+     disks self-oscillate with law (18), or drag a disk. See README.md. -->
 <mujoco model="triple_linkage scene">
   <include file="triple_linkage.xml"/>
 

@@ -8,8 +8,8 @@ import testsystems as ts
 
 from analysis import (
     distance_to_orbit,
-    floquet,
     floquet_exponents,
+    floquet_spectrum,
     periodic_orbit,
     stability_threshold,
 )
@@ -24,7 +24,7 @@ def test_stuart_landau_cycle_period_and_exponents_from_a_poor_guess():
     assert orb.converged and orb.iterations < 15
     assert orb.T == pytest.approx(T_SL, rel=1e-9)
     assert np.hypot(*orb.x0) == pytest.approx(math.sqrt(A), abs=1e-9)
-    f = floquet(s, orb)
+    f = floquet_spectrum(s, orb)
     np.testing.assert_allclose(f.exponents, [0.0, -2 * A], atol=1e-7)
     assert f.trivial == 0 and f.leading == pytest.approx(-2 * A, abs=1e-7)
 

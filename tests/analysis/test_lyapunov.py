@@ -156,3 +156,11 @@ def test_bad_input_is_a_clear_error():
         lyapunov_spectrum(object(), dt=0.01, T=10)
     with pytest.raises(ValueError, match="non-finite"):
         analysis.qr_positive(np.array([[np.nan, 1.0], [0.0, 1.0]]))
+
+
+def test_an_annihilated_direction_has_exponent_minus_infinity():
+    # a tangent map with a kernel (e.g. one that includes a projection) is no error
+    r = lyapunov_spectrum(ts.linear_map(np.diag([2.0, 0.0])), dt=1.0, T=20, physical=False,
+                          tangent_transient=2, ortho_every=1, nseg=2)
+    assert r.exponents[0] == pytest.approx(math.log(2.0))
+    assert r.exponents[1] == -np.inf

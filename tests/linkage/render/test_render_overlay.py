@@ -89,9 +89,11 @@ def test_text_overlay_and_panel_compose():
         view = np.full((240, L.view_w, 3), 200, np.uint8)
         f = ov.compose(view, 1.25, 0.04, [0.1, -0.2, 0.3], np.zeros((1, 3)), np.array([0.0]))
         assert f.shape == (240, 320, 3) and f.dtype == np.uint8
-        # the text is at the top left of the view (overlay) or of the panel, and the rest of the view is untouched
-        x0 = 0 if not panel else L.view_w
+        # the text is at the top right of the view (overlay) or the top left of the panel, and the
+        # rest of the view is untouched
+        x0 = 220 if not panel else L.view_w
         assert f[:100, x0:x0 + 100].std() > 10
         assert np.all(f[200:, : L.view_w // 2] == 200)
+        assert np.all(f[:, :40] == 200)
         with pytest.raises(ValueError, match="view must be"):
             ov.compose(view[:, :-2], 0.0, 0.0, [0, 0, 0])

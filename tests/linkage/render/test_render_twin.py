@@ -117,3 +117,23 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
     rc = main(["render", "--out", str(tmp_path / "x.mp4"), "--torque", "self", "--W", "0.3", "--quiet"])
     assert rc == 2
     assert "W" in capsys.readouterr().err
+
+
+def test_quality_and_antialiasing_variants(twin):
+    base = VideoSettings(width=192, height=144, fps=10, seconds=0.1, speed=6, workers=1, panel=False)
+    data = list(VideoJob(twin, base).simulate())
+    frames = {}
+    for quality, aa in (("fast", "none"), ("fast", "fxaa"), ("fast", "msaa"), ("default", "none")):
+        job = VideoJob(twin, VideoSettings(**{**base.__dict__, "quality": quality, "aa": aa}))
+        (frame,) = [f for _d, f in job.frames(data)]
+        frames[quality, aa] = frame.astype(int)
+        assert frames[quality, aa].std() > 20
+    plain = frames["fast", "none"]
+    for aa in ("fxaa", "msaa"):
+        d = np.abs(frames["fast", aa] - plain)
+        # anti-aliasing changes edge pixels only: a few percent of the image, slightly
+        assert 0 < (d.sum(axis=-1) > 0).mean() < 0.2 and d.mean() < 3, aa
+    # MuJoCo's default quality lights the scene differently (headlight only), but it is the same
+    # picture: the luma of the two frames is strongly correlated
+    corr = np.corrcoef(frames["default", "none"].mean(axis=-1).ravel(), plain.mean(axis=-1).ravel())[0, 1]
+    assert corr > 0.8

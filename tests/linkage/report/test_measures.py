@@ -14,7 +14,7 @@ from linkage.report.sections import (
     cycle_onset,
     is_uniform_rotation,
     logistic_W,
-    power_share,
+    peak_prominence_db,
     transition_mu,
 )
 
@@ -26,18 +26,18 @@ def test_coverage_of_a_dense_sample_of_the_surface_is_one_and_of_a_point_is_smal
     assert coverage(np.full((100, 3), 1.0)) < 0.01
 
 
-def test_power_share_separates_a_line_from_a_continuous_spectrum():
-    from scipy.signal import welch
+def test_peak_prominence_separates_a_line_from_a_continuous_spectrum():
+    from scipy.signal import lfilter, welch
 
     rng = np.random.default_rng(2)
     t = np.arange(2**16) * 0.1
-    _f, P_tone = welch(np.sin(0.9 * t) + 1e-3 * rng.normal(size=t.size), fs=10.0, nperseg=4096)
-    assert power_share(P_tone) > 0.95
-    # a flat (white) in-band spectrum: the strongest 2 % of the bins hold about 2 % (noise: a bit more)
-    assert 0.019 < power_share(np.ones(4097)) < 0.021
-    _f, P_noise = welch(rng.normal(size=t.size), fs=10.0, nperseg=4096)
-    assert power_share(P_noise) < 0.05
-    assert math.isnan(power_share(np.zeros(10)))
+    noise = rng.normal(size=t.size)
+    red = lfilter([1.0], [1.0, -0.95], noise)            # AR(1): a steep, smooth continuous spectrum
+    _f, P_red = welch(red, fs=10.0, nperseg=2048)
+    _f, P_line = welch(red + 3.0 * np.sin(2.1 * t), fs=10.0, nperseg=2048)
+    assert peak_prominence_db(P_red) < 6.0
+    assert peak_prominence_db(P_line) > 15.0
+    assert math.isnan(peak_prominence_db(np.zeros(100)))
 
 
 def test_band_omega_of_a_step_spectrum():

@@ -10,6 +10,7 @@ from linkage.report.page import (
     Item,
     Row,
     Section,
+    inline_html,
     missing_figures,
     render_html,
     render_markdown,
@@ -81,6 +82,13 @@ def test_html_is_balanced_and_shows_every_figure_once():
     assert p.imgs == ["figures/fig01.png", "figures/fig01b.png", "figures/fig02.png"]
     assert len(p.ids) == len(set(p.ids))            # anchors are unique
     assert "a &lt;b&gt;" in render_html([Section("s", "a <b>")], META)
+
+
+def test_inline_markdown_in_html():
+    assert inline_html("see [a.mp4](a.mp4) and **b** *c* `d` <e>") == (
+        'see <a href="a.mp4">a.mp4</a> and <b>b</b> <i>c</i> <code>d</code> &lt;e&gt;')
+    assert inline_html("2 * 3 * 4") == "2 * 3 * 4"
+    assert inline_html("x_k = φ − 2πk/3") == "x_k = φ − 2πk/3"
 
 
 def test_bad_status_is_refused():

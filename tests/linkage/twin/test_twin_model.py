@@ -160,3 +160,15 @@ def test_builder_variants_reach_the_model():
 def test_bad_parameters_are_refused_by_name(bad, word):
     with pytest.raises((ValueError, TypeError), match=word.replace("(", r"\(").replace(")", r"\)")):
         TwinParams(**bad)
+
+
+def test_scene_self_oscillates_from_its_keyframe():
+    """MuJoCo alone (no code of ours in the loop): the stock model speeds up under law (18)."""
+    m = mujoco.MjModel.from_xml_path(str(SCENE_XML))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key(B.KEYFRAME).id)
+    W0 = 0.5 * np.sum(d.qvel[st.THETA_IDX] ** 2)
+    mujoco.mj_step(m, d, nstep=10000)
+    W1 = 0.5 * np.sum(d.qvel[st.THETA_IDX] ** 2)
+    assert W1 > 1.2 * W0  # self-excitation (mu > 0) toward the attractor
+    assert st.closure_gap(d.qpos, 0.1, 1.0) < 1e-7

@@ -30,15 +30,50 @@ def _normal(x: np.ndarray) -> np.ndarray:
     return np.linalg.qr(B, mode="complete")[0][:, 4:]
 
 
-def test_tangent_map_matches_the_exact_reduced_model(twin, x):
-    """Light rods, stiff closure: the twin's physical tangent map is the exact model's (same r, R)."""
+def _exact_field(y: np.ndarray, r: float = 0.1, R: float = 1.0, mu: float = 0.06, nu: float = 1.5):
+    """Massless rods, unit disks, law (18): theta'' = M - lam grad F, lam keeping d2F/dt2 = 0."""
+    th, w = y[:3], y[3:]
+    _F, g, H = geometry.closure_derivs_nb(np.ascontiguousarray(th), r, R)
+    M = (mu - nu * w * w) * w
+    lam = (g @ M + w @ H @ w) / (g @ g)
+    return np.concatenate([w, M - lam * g])
+
+
+def _exact_flow(y: np.ndarray, n: int, h: float = DT) -> np.ndarray:
+    for _ in range(n):
+        k1 = _exact_field(y)
+        k2 = _exact_field(y + 0.5 * h * k1)
+        k3 = _exact_field(y + 0.5 * h * k2)
+        k4 = _exact_field(y + h * k3)
+        y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y
+
+
+def test_tangent_map_matches_the_exact_equations(twin, x):
+    """Light rods, stiff closure: the twin's physical tangent map is that of the exact constrained
+    ODE (massless rods, same r, R; a plain RK4 reference here, differenced along the basis)."""
+    B = twin.tangent_basis(x)
+    n = 300
+    xt, Jt = twin.advance_tangent(x, 0.0, DT, n, B)
+    y = twin.project(x)
+    xe = _exact_flow(y, n)
+    h = 1e-6
+    Je = np.column_stack([(_exact_flow(y + h * B[:, j], n) - _exact_flow(y - h * B[:, j], n)) / (2 * h)
+                          for j in range(4)])
+    assert np.abs(Je - B).max() > 1e-2  # the map is not the identity over the interval
+    assert np.abs(xt - xe).max() < 1e-5  # O(rod energy share 1.4e-4) times the motion
+    assert np.abs(Jt - Je).max() < 1e-4  # the same, and the finite-difference errors
+
+
+@pytest.mark.slow
+def test_tangent_map_matches_the_reduced_exact_model(twin, x):
+    """The same against linkage.reduced's ``exact`` (its analytic variational equations)."""
     e = make_reduced("exact", r=0.1, R=1.0, torque="self", mu=0.06, nu=1.5)
     B = twin.tangent_basis(x)
     xt, Jt = twin.advance_tangent(x, 0.0, DT, 300, B)
     xe, Je = e.advance_tangent(twin.project(x), 0.0, DT, 300, B)
-    assert np.abs(Je - B).max() > 1e-2  # the map is not the identity over the interval
-    assert np.abs(xt - xe).max() < 1e-5  # O(rod energy share 1.4e-4) times the motion
-    assert np.abs(Jt - Je).max() < 1e-4  # the same, and the finite-difference error
+    assert np.abs(xt - xe).max() < 1e-5
+    assert np.abs(Jt - Je).max() < 1e-4
 
 
 def test_tangent_map_is_linear_and_cheap(twin, x):
@@ -56,9 +91,11 @@ def test_tangent_map_is_linear_and_cheap(twin, x):
 
 
 def test_tangent_state_equals_advance(twin, x):
+    """The nominal run inside the finite differences is advance's, engine state (warmstart) included."""
     B = twin.tangent_basis(x)
     x1, _J = twin.advance_tangent(x, 0.0, DT, 40, B)
     assert np.array_equal(x1, twin.advance(x, 0.0, DT, 40))
+    assert np.array_equal(twin.advance(x1, 0.04, DT, 30), twin.advance(x, 0.0, DT, 70))
 
 
 def test_finite_difference_step_does_not_matter(twin, x):
@@ -91,7 +128,8 @@ def test_long_calls_compose_segments(twin, x):
     B = twin.tangent_basis(x)
     x2, J2 = twin.advance_tangent(x, 0.0, DT, 1500, B)
     xa, Ja = twin.advance_tangent(x, 0.0, DT, 1000, B)
-    xb, Jb = twin.advance_tangent(xa, 1.0, DT, 500, Ja)
+    Ba = twin.tangent_basis(xa)
+    xb, Jb = twin.advance_tangent(xa, 1.0, DT, 500, Ba @ (Ba.T @ Ja))  # as the analysis projects
     assert np.array_equal(x2, xb)
     np.testing.assert_allclose(J2, Jb, atol=1e-7)
 

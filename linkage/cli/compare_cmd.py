@@ -1,0 +1,107 @@
+"""Compare the MuJoCo twin with the exact and hinge models: trajectories, convergence orders, statistics with error bars and tests, softness of the loop closure.
+
+Examples:
+  linkage compare --torque self --mu 0.06 --nu 1.5 --json        (quick preset, minutes)
+  linkage compare --torque energy --mu 0.75 --out out/cmp_e075   (figures + summary.md)
+  linkage compare --paper --full --out out/compare               (the study of docs/compare.md)
+
+Finished parts are kept in --cache (default: OUT/cache with --out, else
+$XDG_CACHE_HOME/triple-linkage/compare, i.e. ~/.cache/triple-linkage/compare); run the same command
+again after an interruption and only the missing parts are computed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from linkage.cli.common import CLIError, add_output_options, emit, finite_float, progress_bar
+
+_DEFAULT_MU = {"energy": 0.12, "self": 0.06}
+
+
+def default_cache_dir():
+    """``$XDG_CACHE_HOME/triple-linkage/compare`` (``~/.cache/...`` when XDG_CACHE_HOME is unset)."""
+    import os
+    from pathlib import Path
+
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "triple-linkage" / "compare"
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``linkage compare`` to parser ``p``."""
+    from linkage.compare.study import PARTS, PRESETS
+
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    g = p.add_argument_group("parameters")
+    g.add_argument("--torque", choices=("energy", "self"), default="self",
+                   help="torque law: energy = law (15), self = law (18) (default: self)")
+    g.add_argument("--mu", type=finite_float, default=None,
+                   help="gain mu (default: the paper's, 0.12 for energy, 0.06 for self)")
+    g.add_argument("--nu", type=finite_float, default=1.5, help="saturation nu (default: 1.5)")
+    g.add_argument("--paper", action="store_true",
+                   help="the paper's four parameter sets (energy mu = 0.12, 0.75; self mu = 0.06, 0.39; "
+                        "nu = 1.5) instead of --torque/--mu/--nu; softness sweep for the self law")
+    g = p.add_argument_group("run")
+    m = g.add_mutually_exclusive_group()
+    m.add_argument("--quick", dest="preset", action="store_const", const="quick",
+                   help="short runs, minutes on 2 cores (the default)")
+    m.add_argument("--full", dest="preset", action="store_const", const="full",
+                   help="the long runs of docs/compare.md (about an hour of one core per parameter set)")
+    m.add_argument("--preset", dest="preset", choices=tuple(PRESETS), help=argparse.SUPPRESS)
+    g.add_argument("--parts", default=None,
+                   help=f"comma-separated subset of {','.join(PARTS)} (default: all)")
+    g.add_argument("--out", default=None, metavar="DIR",
+                   help="write the figures compare_*.png and summary.md into DIR")
+    g.add_argument("--cache", default=None, metavar="DIR",
+                   help="keep finished parts in DIR (default: DIR/cache of --out, else "
+                        "~/.cache/triple-linkage/compare)")
+    g.add_argument("--no-cache", action="store_true", help="keep nothing; compute every part")
+    add_output_options(p)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the comparison and print the result (one JSON object with --json)."""
+    from pathlib import Path
+
+    from linkage.compare import study
+    from linkage.compare.summary import case_markdown
+
+    preset = args.preset or "quick"
+    parts = study.PARTS
+    if args.parts:
+        parts = tuple(x.strip() for x in args.parts.split(",") if x.strip())
+        bad = sorted(set(parts) - set(study.PARTS))
+        if bad:
+            raise CLIError(f"--parts: unknown part(s) {', '.join(bad)}; choose from {', '.join(study.PARTS)}")
+    if args.no_cache and args.cache:
+        raise CLIError("--cache and --no-cache exclude each other")
+    cache = args.cache
+    if cache is None:
+        cache = str(Path(args.out) / "cache") if args.out is not None else str(default_cache_dir())
+    kw = {"cache_dir": None if args.no_cache else cache, "use_cache": not args.no_cache}
+    bar = progress_bar(0, "compare", args, unit="part")
+    try:
+        if args.paper:
+            if args.mu is not None or args.torque != "self":
+                raise CLIError("--paper runs the paper's four parameter sets; drop --torque/--mu")
+            result = study.run_paper_study(args.out, preset=preset, bar=bar, **kw)
+        else:
+            mu = _DEFAULT_MU[args.torque] if args.mu is None else args.mu
+            result = study.run_comparison(args.torque, mu, args.nu, args.out, preset=preset, parts=parts,
+                                          bar=bar, **kw)
+    finally:
+        bar.close()
+    result = study.jsonable_result(result)
+    if args.json:
+        emit(result, args)
+    else:
+        outs = result["cases"] if args.paper else [result]
+        for out in outs:
+            sys.stdout.write("\n".join(case_markdown(out)) + "\n")
+        for f in result.get("figures", []):
+            print(f"wrote {f}")
+        if result.get("summary"):
+            print(f"wrote {result['summary']}")
+    return 0

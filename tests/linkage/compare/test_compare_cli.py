@@ -1,0 +1,31 @@
+"""linkage compare: one JSON object with --json, figures and summary with --out, resume from the cache."""
+
+from __future__ import annotations
+
+import json
+
+from linkage.cli.main import main
+
+
+def test_compare_json_out_and_resume(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    argv = ["compare", "--torque", "self", "--mu", "0.06", "--preset", "smoke", "--parts",
+            "trajectory,convergence", "--out", str(out), "--json", "--quiet"]
+    assert main(argv) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert first["case"] == {"torque": "self", "mu": 0.06, "nu": 1.5}
+    assert set(first["convergence"]) == {"solref", "rod_mass", "timestep", "timestep_tied", "r"}
+    assert first["cache"]["misses"] > 0
+    assert (out / "summary.md").is_file() and (out / "compare_convergence.png").is_file()
+    assert main(argv) == 0
+    second = json.loads(capsys.readouterr().out)
+    assert second["cache"]["misses"] == 0 and second["cache"]["hits"] == first["cache"]["misses"]
+    assert second["convergence"]["r"]["order"] == first["convergence"]["r"]["order"]
+
+
+def test_compare_bad_input(capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert main(["compare", "--mu", "-1", "--preset", "smoke", "--json"]) == 2
+    assert "mu" in capsys.readouterr().err
+    assert main(["compare", "--parts", "nope", "--json"]) == 2
+    assert "parts" in capsys.readouterr().err

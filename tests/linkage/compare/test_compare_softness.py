@@ -1,0 +1,36 @@
+"""The softness sweep's settings and its verdict logic (the sweep itself runs in the slow study)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from linkage.compare.softness import PHI_HYPERBOLIC, soft_spec, softness_answer, timestep_for
+
+
+def test_timestep_divides_the_sample_step_and_resolves_tau():
+    for tau in (0.002, 0.01, 0.03, 0.1, 1.0, 30.0):
+        ts = timestep_for(tau)
+        assert ts <= max(tau / 2.0, 1e-3) + 1e-15
+        assert abs(round(0.02 / ts) * ts - 0.02) < 1e-12
+    assert timestep_for(0.002) == 1e-3 and timestep_for(0.01) == 5e-3 and timestep_for(1.0) == 1e-2
+    s = soft_spec(10.0, 0.1)
+    assert s["solref"] == [10.0, 0.1] and s["full_state"] and s["model"] == "twin"
+
+
+def _pt(tau, zeta, phi_min, lam1=0.14):
+    return {"spec": {"solref": [tau, zeta]}, "angle_stats": {"phi_min": phi_min, "phi_q01": phi_min + 0.01},
+            "exponents": np.array([lam1, 0.0, -0.1, -0.15, -1.0 / tau]), "residual_G_rms": tau ** 2}
+
+
+def test_answer_breaks_only_when_a_softer_point_loses_the_angle():
+    pot = _pt(1.0, 1.0, 0.01)
+    pot["residual_G_rms"] = 0.3
+    keep = softness_answer([_pt(0.01, 1.0, 0.15), _pt(1.0, 1.0, 0.12), _pt(10.0, 0.1, 0.2)], pot)
+    assert not keep["breaks"] and keep["tau_break"] is None and not keep["potential_hyperbolic"]
+    assert keep["damped"]["tau"] == [0.01, 1.0] and keep["spring"]["tau"] == [10.0]
+    lose = softness_answer([_pt(3.0, 1.0, PHI_HYPERBOLIC / 2), _pt(0.01, 1.0, 0.15), _pt(1.0, 1.0, 0.12)], pot)
+    assert lose["breaks"] and lose["tau_break"] == pytest.approx(3.0)
+    assert lose["damped"]["closure_exponent"] == pytest.approx([-100.0, -1.0, -1.0 / 3.0])
+    failed = softness_answer([_pt(0.01, 1.0, 0.15), {"spec": {"solref": [5.0, 1.0]}, "failed": "apart"}], pot)
+    assert failed["failed"] == [[5.0, 1.0]] and failed["damped"]["tau"] == [0.01]

@@ -1,0 +1,85 @@
+"""Two-sample tests that respect autocorrelation, z-tests, Holm, spectra, distances and tolerance times."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats as sps
+
+from linkage.compare.common import state_distance
+from linkage.compare.statistics import (
+    batch_spectra,
+    block_permutation_test,
+    holm,
+    ks_statistic,
+    spectrum_test,
+    z_test,
+)
+from linkage.compare.trajectory import time_to_tolerance
+
+
+def ar1(n, phi, rng, mean=0.0):
+    e = rng.standard_normal(n)
+    x = np.empty(n)
+    x[0] = e[0] / math.sqrt(1 - phi * phi)
+    for i in range(1, n):
+        x[i] = phi * x[i - 1] + e[i]
+    return x + mean
+
+
+def test_ks_statistic_matches_scipy():
+    rng = np.random.default_rng(1)
+    a, b = rng.normal(size=300), rng.normal(0.2, 1.0, size=500)
+    assert ks_statistic(a, b) == pytest.approx(sps.ks_2samp(a, b).statistic, abs=1e-12)
+
+
+def test_block_test_holds_its_level_on_correlated_series_where_naive_ks_does_not():
+    rng = np.random.default_rng(2)
+    naive = block = 0
+    trials = 20
+    for k in range(trials):
+        a, b = ar1(2000, 0.97, rng), ar1(2000, 0.97, rng)
+        naive += sps.ks_2samp(a, b).pvalue < 0.05
+        block += block_permutation_test(a, b, n_perm=199, seed=k)["p_value"] < 0.05
+    assert naive > trials // 2  # correlated samples: the naive test rejects a true null most times
+    assert block <= 4  # about 5 % expected
+
+
+def test_block_test_detects_a_shift():
+    rng = np.random.default_rng(3)
+    a, b = ar1(4000, 0.9, rng), ar1(4000, 0.9, rng, mean=1.5)
+    r = block_permutation_test(a, b, n_perm=199)
+    assert r["p_value"] < 0.01 and r["wasserstein"] == pytest.approx(1.5, abs=0.5)
+
+
+def test_z_test_and_holm():
+    t = z_test(1.0, 0.3, 0.0, 0.4)
+    assert t["z"] == pytest.approx(2.0) and t["p_value"] == pytest.approx(2 * sps.norm.sf(2.0))
+    assert z_test(1.0, 0.0, 1.0, 0.0)["z"] is None
+    assert holm({"a": 0.01, "b": 0.04})["rejected"] == ["a", "b"]
+    assert holm({"a": 0.03, "b": 0.04})["agree"]
+    assert holm({"a": 0.001, "b": 0.5, "c": None}) == {"agree": False, "rejected": ["a"], "n_tests": 2,
+                                                       "alpha": 0.05}
+
+
+def test_spectrum_test_same_and_different_processes():
+    rng = np.random.default_rng(4)
+    x, y, z = ar1(8000, 0.8, rng), ar1(8000, 0.8, rng), ar1(8000, 0.3, rng)
+    _f, Px = batch_spectra(x, 0.2, batch=500, nperseg=128)
+    _f, Py = batch_spectra(y, 0.2, batch=500, nperseg=128)
+    _f, Pz = batch_spectra(z, 0.2, batch=500, nperseg=128)
+    assert spectrum_test(Px, Py, n_perm=199)["p_value"] > 0.05
+    assert spectrum_test(Px, Pz, n_perm=199)["p_value"] < 0.01
+
+
+def test_time_to_tolerance_and_distance():
+    t = np.linspace(0.0, 20.0, 41)
+    d = 1e-6 * np.exp(t)
+    assert time_to_tolerance(t, d, 1e-3) == pytest.approx(math.log(1e3), abs=1e-9)
+    assert time_to_tolerance(t, d, 1e-7) == 0.0
+    assert time_to_tolerance(t, d, 1e9) is None
+    A = np.array([[2 * math.pi, 0.0, -math.pi, 0.1, 0.0, 0.0]])
+    B = np.array([[0.0, 2 * math.pi, math.pi, 0.0, 0.0, 0.0]])
+    assert state_distance(A, B)[0] == pytest.approx(0.1, abs=1e-12)
