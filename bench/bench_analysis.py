@@ -20,8 +20,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import analysis  # noqa: E402
-from analysis.tangent import qr_positive  # noqa: E402
+import analysis
+from analysis.tangent import qr_positive
 
 
 def best_of(fn, repeat=3):
@@ -69,7 +69,7 @@ def main(argv=None) -> int:
                                                           tangent_transient=0, nseg=2))
     n = round(T / dt)
     Tps = T / 10
-    t_ps, l_ps = best_of(lambda: per_step_lyapunov(s, x, dt, round(Tps / dt), s.phys_dim), 1)
+    t_ps, _l_ps = best_of(lambda: per_step_lyapunov(s, x, dt, round(Tps / dt), s.phys_dim), 1)
     t_ps *= T / Tps
     print("\n1. Lyapunov spectrum (physical)")
     print(f"   one advance_tangent per 10-step interval : {t_one:8.3f} s  ({t_one / n * 1e6:6.2f} us/step)")

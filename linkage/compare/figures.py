@@ -147,6 +147,7 @@ def fig_spectra(raws: list[dict[str, Any]], path: Path) -> Path:
     for j, res in enumerate(raws):
         p = res["preset"]
         rs = _rs(res)
+        lims = {key: [0.05, np.inf, 0.0] for key in stat.SPECTRA}  # f_max, y_min, y_max
         for lab in _shown_models(res):
             m = res["models"][lab]
             st = _style(lab, rs)
@@ -157,10 +158,20 @@ def fig_spectra(raws: list[dict[str, Any]], path: Path) -> Path:
                 se = P.std(axis=0, ddof=1) / math.sqrt(P.shape[0])
                 ax = axes[i, j]
                 ax.semilogy(f[1:], mean[1:], lw=1.0, label=lab, **st)
-                ax.fill_between(f[1:], np.maximum(mean - se, mean * 1e-3)[1:], (mean + se)[1:],
+                ax.fill_between(f[1:], np.maximum(mean - se, mean * 0.1)[1:], (mean + se)[1:],
                                 color=st["color"], alpha=0.15, lw=0)
+                c = np.cumsum(mean[1:]) / max(mean[1:].sum(), 1e-300)
+                k = min(int(np.searchsorted(c, 0.999)) + 1, f.size - 1)
+                fmax = min(float(f[-1]), 1.5 * float(f[k]))
+                inside = (f > 0) & (f <= fmax)
+                lims[key][0] = max(lims[key][0], fmax)
+                lims[key][1] = min(lims[key][1], float(mean[inside].min()))
+                lims[key][2] = max(lims[key][2], float(mean[inside].max()))
         for i, key in enumerate(stat.SPECTRA):
-            axes[i, j].set_xlim(0, 0.5)
+            fmax, ylo, yhi = lims[key]
+            axes[i, j].set_xlim(0, fmax)
+            if np.isfinite(ylo) and ylo > 0:
+                axes[i, j].set_ylim(ylo / 3.0, yhi * 3.0)
             axes[i, j].set_xlabel("frequency (cycles per time unit)")
             axes[i, j].set_ylabel(f"PSD of {key}")
         axes[0, j].set_title(_case_title(res), fontsize=9)

@@ -107,6 +107,7 @@ class ReducedSystem:
             self._mode = MODE_RAISE if on_drift == "raise" else MODE_TRACK
         #: Largest constraint residual seen by an unprojected integration (0 while projecting).
         self.max_residual = 0.0
+        self._tracking = self._mode in (MODE_RAISE, MODE_TRACK)
         self._k_traj, self._k_tan, self._k_fj, self._k_dop = K.KERNELS[self.kind]
         self._k_cv, self._k_proj = K.CONSTRAINT_KERNELS.get(self.kind, (None, None))
 
@@ -154,8 +155,27 @@ class ReducedSystem:
             raise ConstraintDriftError(msg)
         warnings.warn(msg, ConstraintDriftWarning, stacklevel=3)
 
-    def _check_status(self, status: int, maxres: float, done: int, t: float, dt: float, out) -> None:
-        if status == K.NONFINITE or not np.all(np.isfinite(out)):
+    def _fast_state(self, x, name: str = "x") -> np.ndarray:
+        """x as a C-contiguous float64 (n,) array without a copy where possible (the kernels copy;
+        they check finiteness and the constraint themselves)."""
+        try:
+            a = np.ascontiguousarray(x, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise TypeError(f"{name} must be a real array of shape ({self.dim},), got {x!r}") from None
+        if a.shape != (self.dim,):
+            raise ValueError(f"{name} must have shape ({self.dim},) ({', '.join(self.state_names)}), "
+                             f"got shape {a.shape}")
+        return a
+
+    def _check_status(self, status: int, maxres: float, done: int, t: float, dt: float, x) -> None:
+        """Turn a kernel status into the documented error (or drift warning)."""
+        if status == K.BADINPUT:
+            raise ValueError(f"{self.name}: x (and V) must be finite, got x = {x!r}")
+        if status == K.OFFSURFACE:
+            raise ValueError(
+                f"x is off the constraint of {self.name!r} by residual {maxres:.3g} > input_tol="
+                f"{self.input_tol:g}; start from system.initial_state(seed) or system.project(x)")
+        if status == K.NONFINITE:
             raise ValueError(f"{self.name}: the state became non-finite within {done} steps from "
                              f"t = {t:.6g} (dt = {dt:g}); reduce dt or check the parameters {self.params}")
         if status == K.DRIFT and self.project_on:
@@ -172,23 +192,30 @@ class ReducedSystem:
         raise NotImplementedError
 
     def advance(self, x, t: float, dt: float, nsteps: int) -> np.ndarray:
-        """State after ``nsteps`` RK4 steps of ``dt`` from ``x`` at time ``t`` (x is not modified)."""
+        """State after ``nsteps`` RK4 steps of ``dt`` from ``x`` at time ``t`` (x is not modified).
+
+        Constrained, projected systems: x may be off the constraint by at most ``input_tol`` (it is
+        projected first); the state is projected after every step.
+        """
         check_step(dt, nsteps)
-        a = self._entry_state(x)
+        a = self._fast_state(x)
         X, st, maxres, _rows = self._k_traj(a, float(t), float(dt), 1, int(nsteps), self._p,
-                                            self._mode, self.drift_tol)
-        self._check_status(st, maxres, int(nsteps), float(t), float(dt), X[0])
+                                            self._mode, self.drift_tol, self.input_tol)
+        if st or self._tracking:
+            self._check_status(st, maxres, int(nsteps), float(t), float(dt), a)
         return X[0]
 
     def trajectory(self, x, t: float, dt: float, nsamples: int, every: int) -> np.ndarray:
-        """(nsamples, n) states after every ``every`` RK4 steps, in one compiled call."""
+        """(nsamples, n) states after every ``every`` RK4 steps, in one compiled call; equals
+        repeated :meth:`advance` (to round-off in the time of the circuit's carrier)."""
         check_step(dt, every)
         if not (isinstance(nsamples, (int, np.integer)) and nsamples >= 1):
             raise ValueError(f"nsamples must be a positive integer, got {nsamples!r}")
-        a = self._entry_state(x)
-        X, st, maxres, rows = self._k_traj(a, float(t), float(dt), int(nsamples),
-                                               int(every), self._p, self._mode, self.drift_tol)
-        self._check_status(st, maxres, rows * every, float(t), float(dt), X[:rows])
+        a = self._fast_state(x)
+        X, st, maxres, rows = self._k_traj(a, float(t), float(dt), int(nsamples), int(every), self._p,
+                                           self._mode, self.drift_tol, self.input_tol)
+        if st or self._tracking:
+            self._check_status(st, maxres, rows * every, float(t), float(dt), a)
         return X
 
     def advance_tangent(self, x, t: float, dt: float, nsteps: int, V) -> tuple[np.ndarray, np.ndarray]:
@@ -196,23 +223,21 @@ class ReducedSystem:
 
         The tangent update is the exact Jacobian of the RK4 step (RK4 applied to the variational
         equations with the analytic Jacobian of the field); for projected constrained systems it is
-        followed by the linearised projection, so the columns end in the physical tangent space.
+        followed by the linearised projection, so the columns end in the physical tangent space
+        (``project_tangent=False``: not).
         """
         check_step(dt, nsteps)
-        a = self._entry_state(x)
+        a = self._fast_state(x)
         try:
-            Vm = np.array(V, dtype=np.float64, order="C")
+            Vm = np.ascontiguousarray(V, dtype=np.float64)
         except (TypeError, ValueError):
             raise TypeError(f"V must be a real array of shape ({self.dim}, k), got {V!r}") from None
         if Vm.ndim != 2 or Vm.shape[0] != self.dim or Vm.shape[1] < 1:
             raise ValueError(f"V must have shape ({self.dim}, k) with k >= 1, got shape {Vm.shape}")
-        if not np.all(np.isfinite(Vm)):
-            raise ValueError("V must be finite")
-        out, Vo, st, maxres, done = self._k_tan(a, float(t), float(dt), int(nsteps),
-                                                          Vm, self._p, self._mode, self.drift_tol)
-        self._check_status(st, maxres, done, float(t), float(dt), out)
-        if not np.all(np.isfinite(Vo)):
-            raise ValueError(f"{self.name}: tangent vectors became non-finite within {done} steps")
+        out, Vo, st, maxres, done = self._k_tan(a, float(t), float(dt), int(nsteps), Vm, self._p,
+                                                self._mode, self.drift_tol, self.input_tol)
+        if st or self._tracking:
+            self._check_status(st, maxres, done, float(t), float(dt), a)
         return out, Vo
 
     def tangent_basis(self, x) -> np.ndarray:

@@ -43,7 +43,7 @@ from linkage.reduced.potential import potential_field, potential_field_jac
 #   with sin d, cos d from their Taylor series (|d| < 0.3: truncation < 3e-17). The step remains a
 #   pure function of the state (bitwise reproducible).
 # Status codes returned by the kernels:
-OK, NONFINITE, DRIFT, MAXSTEPS = 0, 1, 2, 3
+OK, NONFINITE, DRIFT, MAXSTEPS, OFFSURFACE, BADINPUT = 0, 1, 2, 3, 4, 5
 
 #: Position projection stops when |C| <= TOL_POS (C = G or F, both O(1) quantities).
 TOL_POS = 1e-14
@@ -333,6 +333,43 @@ def _proj0_free(x, p, sn, cs, g, H, th):
     return 0
 
 
+# entry checks of the kernels: (status, residual); the state is projected in place (projecting modes)
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _entry_hinge(x, p, mode, tol, itol, sn, cs, g, H, th):
+    _trig(x, sn, cs)
+    res = _residual_sc(x, sn, cs)
+    if mode == MODE_PROJECT or mode == MODE_PROJECT_STATE:
+        if not res <= itol:
+            return OFFSURFACE, res
+        if _project_hinge(x, sn, cs, g, H) > MAXIT:  # idempotent on projected states
+            return DRIFT, res
+        return OK, 0.0
+    if not res <= tol and mode == MODE_RAISE:
+        return DRIFT, res
+    return OK, res
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _entry_exact(x, p, mode, tol, itol, sn, cs, g, H, th):
+    res = _residual_exact(x, p, g, H, th)
+    if mode == MODE_PROJECT or mode == MODE_PROJECT_STATE:
+        if not res <= itol:
+            return OFFSURFACE, res
+        if _project_exact(x, p, g, H, th) > MAXIT:
+            return DRIFT, res
+        return OK, 0.0
+    if not res <= tol and mode == MODE_RAISE:
+        return DRIFT, res
+    return OK, res
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _entry_free(x, p, mode, tol, itol, sn, cs, g, H, th):
+    return OK, 0.0
+
+
 @numba.njit(cache=True, error_model=NUMPY)
 def _jv(J, V, K):
     """K = J V for the fields of this package: rows 0..2 of J are [0 I 0] (theta_dot = w or u)."""
@@ -353,7 +390,7 @@ def _jv(J, V, K):
 # ---------------------------------------------------------------- the specialised loops
 
 
-def _make(kind, field, field_jac, after, proj0):
+def _make(kind, field, field_jac, after, proj0, entry):
     """Compiled loops of one system (closures over its field, Jacobian, after-step, projection).
 
     Returns (trajectory, advance_tangent, field_jacobian, dop853), exposed through the cached
@@ -426,14 +463,18 @@ def _make(kind, field, field_jac, after, proj0):
         return OK, maxres, nsteps
 
     @numba.njit(error_model=NUMPY)
-    def trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
+    def trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
         n = x0.shape[0]
         x = x0.copy()
         X = np.empty((nsamples, n))
         f, acc, xs = np.empty(n), np.empty(n), np.empty(n)
         sb, cb, sn, cs, d = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
         g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
-        maxres = 0.0
+        if not _finite(x):
+            return X, BADINPUT, 0.0, 0
+        st, maxres = entry(x, p, mode, tol, itol, sn, cs, g, H, th)
+        if st != OK:
+            return X, st, maxres, 0
         for m in range(nsamples):
             st, res, _done = run(x, t0, m * every, dt, every, p, mode, tol, f, acc, xs, sb, cb, sn, cs,
                                  d, g, H, th)
@@ -491,7 +532,7 @@ def _make(kind, field, field_jac, after, proj0):
         _wrap(x)
 
     @numba.njit(error_model=NUMPY)
-    def advance_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
+    def advance_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
         n = x0.shape[0]
         k = V0.shape[1]
         x = x0.copy()
@@ -502,11 +543,14 @@ def _make(kind, field, field_jac, after, proj0):
         sb, cb, sn, cs, d = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
         D, g, H, th, g2, H2 = (np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
                                np.empty(3), np.empty((3, 3)))
-        maxres = 0.0
+        if not (_finite(x) and _finite(V.ravel())):
+            return x, V, BADINPUT, 0.0, 0
+        st, maxres = entry(x, p, mode, tol, itol, sn, cs, g, H, th)
+        if st != OK:
+            return x, V, st, maxres, 0
         project = mode == MODE_PROJECT and kind in (HINGE, EXACT)
-        if mode == MODE_PROJECT_STATE or project:
-            proj0(x, p, sn, cs, g, H, th)
         if project:
+            proj0(x, p, sn, cs, g, H, th)  # on the surface now: only fills grad C, Hess C
             _project_tangent(x, g, H, V)
         for s in range(nsteps):
             tangent_step(t0 + s * dt, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs, d, D,
@@ -631,11 +675,11 @@ def _make(kind, field, field_jac, after, proj0):
     return trajectory, advance_tangent, field_jacobian, dop853
 
 
-_H = _make(HINGE, _f_hinge, _j_hinge, _after_hinge, _proj0_hinge)
-_E = _make(EXACT, _f_exact, _j_exact, _after_exact, _proj0_exact)
-_P = _make(POTENTIAL, _f_potential, _j_potential, _after_free, _proj0_free)
-_C = _make(CIRCUIT, _f_circuit, _j_circuit, _after_free, _proj0_free)
-_A = _make(AVERAGED, _f_averaged, _j_averaged, _after_free, _proj0_free)
+_H = _make(HINGE, _f_hinge, _j_hinge, _after_hinge, _proj0_hinge, _entry_hinge)
+_E = _make(EXACT, _f_exact, _j_exact, _after_exact, _proj0_exact, _entry_exact)
+_P = _make(POTENTIAL, _f_potential, _j_potential, _after_free, _proj0_free, _entry_free)
+_C = _make(CIRCUIT, _f_circuit, _j_circuit, _after_free, _proj0_free, _entry_free)
+_A = _make(AVERAGED, _f_averaged, _j_averaged, _after_free, _proj0_free, _entry_free)
 _H_TRAJ, _H_TAN, _H_FJ, _H_DOP = _H
 _E_TRAJ, _E_TAN, _E_FJ, _E_DOP = _E
 _P_TRAJ, _P_TAN, _P_FJ, _P_DOP = _P
@@ -643,8 +687,11 @@ _C_TRAJ, _C_TAN, _C_FJ, _C_DOP = _C
 _A_TRAJ, _A_TAN, _A_FJ, _A_DOP = _A
 
 # ---------------------------------------------------------------- cached public kernels, per system
-# trajectory(x0, t0, dt, nsamples, every, p, mode, tol) -> (X (nsamples, n), status, maxres, rows)
-# tangent(x0, t0, dt, nsteps, V0 (n, k), p, mode, tol) -> (x, V, status, maxres, steps done): the
+# Entry (every kernel): a non-finite x0 (or V0) -> BADINPUT; in the projecting modes a residual above
+# itol -> OFFSURFACE, else x0 is projected; unprojected modes check it against tol (MODE_RAISE).
+# trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol)
+#     -> (X (nsamples, n), status, maxres, rows)
+# tangent(x0, t0, dt, nsteps, V0 (n, k), p, mode, tol, itol) -> (x, V, status, maxres, done): the
 #     exact Jacobian of the RK4 step; in MODE_PROJECT followed by the linearised projection (and V0
 #     first mapped by the linearised projection at x0); MODE_PROJECT_STATE projects the state only
 # field_jacobian(t, x, p) -> (f (n,), J (n, n))
@@ -654,13 +701,13 @@ _NJ = dict(cache=True, error_model=NUMPY)
 
 
 @numba.njit(**_NJ)
-def hinge_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
-    return _H_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
+def hinge_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
+    return _H_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
-def hinge_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
-    return _H_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
+def hinge_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
+    return _H_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
@@ -674,13 +721,13 @@ def hinge_dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C
 
 
 @numba.njit(**_NJ)
-def exact_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
-    return _E_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
+def exact_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
+    return _E_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
-def exact_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
-    return _E_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
+def exact_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
+    return _E_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
@@ -694,13 +741,13 @@ def exact_dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C
 
 
 @numba.njit(**_NJ)
-def potential_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
-    return _P_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
+def potential_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
+    return _P_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
-def potential_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
-    return _P_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
+def potential_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
+    return _P_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
@@ -714,13 +761,13 @@ def potential_dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, 
 
 
 @numba.njit(**_NJ)
-def circuit_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
-    return _C_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
+def circuit_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
+    return _C_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
-def circuit_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
-    return _C_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
+def circuit_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
+    return _C_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
@@ -734,13 +781,13 @@ def circuit_dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B,
 
 
 @numba.njit(**_NJ)
-def averaged_trajectory(x0, t0, dt, nsamples, every, p, mode, tol):
-    return _A_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol)
+def averaged_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
+    return _A_TRAJ(x0, t0, dt, nsamples, every, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
-def averaged_tangent(x0, t0, dt, nsteps, V0, p, mode, tol):
-    return _A_TAN(x0, t0, dt, nsteps, V0, p, mode, tol)
+def averaged_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
+    return _A_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)

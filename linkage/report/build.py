@@ -56,6 +56,36 @@ def results_dict(sections: list[Section], res: Resolution, *, wall_s: float, sta
     })
 
 
+def sections_from_results(results: dict[str, Any]) -> list[Section]:
+    """The sections recorded in a results dict (as written to results.json), rebuilt."""
+    from linkage.report.page import Item, Row
+
+    out = []
+    for sd in results.get("sections", []):
+        items = [Item(key=i["key"], title=i["title"], paper=i.get("paper", ""), figures=list(i["figures"]),
+                      rows=[Row(**r) for r in i.get("rows", [])], text=i.get("text", ""),
+                      status=i["status"], numbers=i.get("numbers", {}))
+                 for i in sd.get("items", [])]
+        out.append(Section(key=sd["key"], title=sd["title"], items=items, status=sd["status"],
+                           error=sd.get("error", ""), wall_s=sd.get("wall_s", 0.0)))
+    return out
+
+
+def _previous(outp: Path, res: Resolution, keep: set[str]) -> dict[str, Section]:
+    """Sections of an earlier run of the same resolution in ``outp`` (for ``only``), by key."""
+    try:
+        old = json.loads((outp / "results.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    if old.get("format") != FORMAT or old.get("resolution", {}).get("name") != res.name:
+        return {}
+    try:
+        secs = sections_from_results(old)
+    except (KeyError, TypeError):
+        return {}
+    return {s.key: s for s in secs if s.key in keep and not missing_figures([s], outp)}
+
+
 def page_meta(res: Resolution, *, wall_s: float, started: str, complete: bool,
               sections: list[Section]) -> dict[str, Any]:
     """Header, facts and notes of the page."""
@@ -101,7 +131,8 @@ def build_report(out: str | os.PathLike, *, resolution_name: str = "quick", vide
     ``linkage.mp4``. fresh : ignore the stored results of an earlier run (recompute all but
     the comparison's parts, which ``linkage.compare`` keeps in ``out/compare/*/cache``).
     workers / scheduler : where the sweeps run (see :class:`Context`). only : section keys to
-    compute (default: all). An interrupted report keeps every finished computation in
+    compute (default: all; the other sections of an earlier run of the same resolution in ``out``
+    stay on the page). An interrupted report keeps every finished computation in
     ``out/.cache`` and ``out/data/*.parts``; running it again resumes.
     """
     res = resolution(resolution_name)
@@ -129,6 +160,9 @@ def build_report(out: str | os.PathLike, *, resolution_name: str = "quick", vide
     sections: list[Section] = []
     complete = False
     todo = [(k, fn) for k, fn in SECTIONS if only is None or k in only]
+    # with ``only``: the other sections of an earlier run of this resolution stay on the page
+    kept = {} if only is None else _previous(outp, res, set(keys) - set(only))
+    order = {k: i for i, k in enumerate(keys)}
     try:
         for i, (key, fn) in enumerate(todo, start=1):
             say(f"[report] ({i}/{len(todo)}) {key}")
@@ -145,17 +179,23 @@ def build_report(out: str | os.PathLike, *, resolution_name: str = "quick", vide
             if sec.status == "ok" and any(it.status != "ok" for it in sec.items):
                 sec.status = "partial"
             sections.append(sec)
-            _write(outp, sections, res, t0, started, False, cache)
+            _write(outp, _merged(sections, kept, order), res, t0, started, False, cache)
             say(f"[report] {key}: {sec.status}, {sec.wall_s:.1f} s")
         complete = True
     finally:
         ctx.close()
+        sections = _merged(sections, kept, order)
         results = _write(outp, sections, res, t0, started, complete, cache)
     lost = missing_figures(sections, outp)
     if lost:
         raise RuntimeError(f"the page references figures that were not written: {', '.join(lost)}")
     say(f"[report] done in {results['wall_s']:.0f} s: {outp / 'index.md'}")
     return results
+
+
+def _merged(done: list[Section], kept: dict[str, Section], order: dict[str, int]) -> list[Section]:
+    new = {s.key for s in done}
+    return sorted([*done, *(s for k, s in kept.items() if k not in new)], key=lambda s: order.get(s.key, 99))
 
 
 def _write(outp: Path, sections: list[Section], res: Resolution, t0: float, started: str,

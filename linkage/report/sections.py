@@ -179,15 +179,22 @@ def schwarz_trajectories(ctx: Context) -> Section:
                        f"{fmt(a)} at μ = {C.MU_FIG11[0]:g}, {fmt(b)} at μ = {C.MU_FIG11_EXTRA:g}",
                        "grows with μ" if b > a else "does NOT grow with μ"))
     hi = n[C.MU_FIG11[1]]
+    seeds = (1, 2, 3, 4)
+    cyc = [is_uniform_rotation(o["X"], o["obs_W"]) for o in
+           (T.orbit(ctx, f"fig11_potential_mu{C.MU_FIG11[1]:g}_seed{sd}", "potential",
+                    {**POT, "mu": C.MU_FIG11[1]}, T=min(r.orbit_T, 200.0), transient=r.orbit_transient,
+                    sample_dt=0.1, seed=sd, keep=("X", "obs_W")) for sd in seeds)]
+    hi["uniform_rotation_other_seeds"] = f"{sum(cyc)} of {len(seeds)}"
     it.rows.append(Row(f"the attractor at μ = {C.MU_FIG11[1]:g}", "chaotic, fluffier (panel (b))",
                        ("uniform rotation θ_k = φ − 2πk/3 (a limit cycle): "
                         f"rms G = {fmt(hi['rms_G'])}, ⟨W⟩ = {fmt(hi['W_mean'])} = 3μ/(2ν)")
                        if hi["uniform_rotation"] else f"chaotic, rms G = {fmt(hi['rms_G'])}",
-                       "the paper's own Figs. 12, 13 put μ = 0.75 in the regular regime (μ > 0.54)"
+                       f"the same from {sum(cyc)} of {len(seeds)} other initial states; the paper's own "
+                       "Figs. 12, 13 put μ = 0.75 in the regular regime (μ > 0.54)"
                        if hi["uniform_rotation"] else ""))
     if hi["uniform_rotation"]:
-        it.text = (f"Panel (b) is not reproduced: from the report's initial state (and from every seed "
-                   f"we tried) the orbit at μ = {C.MU_FIG11[1]:g} settles on the uniform rotation "
+        it.text = (f"Panel (b) is not reproduced: from the report's initial state (and from {sum(cyc)} of "
+                   f"{len(seeds)} other seeds) the orbit at μ = {C.MU_FIG11[1]:g} settles on the uniform rotation "
                    f"θ_k = φ − 2πk/3, which lies on Σ cos θ = 0 with all |θ̇_k| = √(μ/ν), the limit "
                    f"cycle that the paper reports itself above μ ≈ 0.54. The added middle panel, "
                    f"μ = {C.MU_FIG11_EXTRA:g}, shows the fluffier chaotic attractor below the transition.")

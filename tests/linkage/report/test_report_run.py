@@ -67,6 +67,13 @@ def test_tiny_report_end_to_end(tmp_path):
     rows = [r for s in res["sections"] for it in s["items"] for r in it["rows"]]
     assert rows and all(r["measured"] in md.replace("\\|", "|") for r in rows)
 
+    # recomputing one section keeps the others on the page
+    again = build_report(out, resolution_name="tiny", only=["waveforms"], video=False, progress=False,
+                         log=lambda m: None)
+    assert [s["key"] for s in again["sections"]] == [s["key"] for s in res["sections"]]
+    assert again["cache"] == {"hits": 3, "computed": 0}
+    assert _figures_on_page((out / "index.md").read_text()) == shown
+
 
 def test_report_resumes_from_its_cache(tmp_path):
     out = tmp_path / "rep"
