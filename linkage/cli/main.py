@@ -13,6 +13,7 @@ from linkage.cli.common import CLIError
 # Subcommand name -> (module under linkage.cli, one-line help). Each module defines
 # ``register(parser)`` (adds its options) and ``run(args) -> int``.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "simulate": ("simulate_cmd", "one trajectory of any system: energy and constraint statistics, saved to .npz/.nc"),
     "render": ("render_cmd", "off-screen MP4 video of the MuJoCo twin (disks, rods, P0's trace, readouts)"),
     "geometry": ("geometry_cmd", "closure geometry: place the mechanism, map the valid (r, R) range"),
     "sweep": ("sweep_cmd", "parameter sweeps on Dask (local or a cluster), resumable, to netCDF; plots"),

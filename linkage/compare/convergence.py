@@ -78,7 +78,12 @@ def convergence_study(name: str, torque: str, mu: float, nu: float, x_hinge: np.
     """One study of :data:`STUDIES` from the common point ``x_hinge`` over the horizon ``T``.
 
     The error of a run is the largest distance in (theta, theta_dot) to its reference over the
-    samples t = 0, h, ..., T. Returns ``values``, ``error`` (k,), ``successive`` (k-1,) (largest
+    samples in the second half of the horizon, T/2 <= t <= T (``error_sup``: over all of it). The
+    late window leaves out the twin's start-up transient: a lifted state carries no closure
+    stretch, and since MuJoCo's constraint acceleration omits J_dot q_dot, the centripetal part of
+    the closure force is missing until the stretch has built up (time ~ tau): a velocity kick of
+    O(tau |J_dot q_dot|) that decays with the closure, against the lasting O(tau^2) deviation.
+    Returns ``values``, ``error`` (k,), ``error_sup`` (k,), ``successive`` (k-1,) (largest late
     distance between neighbouring runs), the fits :func:`observed_order` of ``error`` (``fit``; for
     ``timestep_tied`` of ``successive``, the error levelling off at the rod-mass term) and the
     ``expected`` order.
@@ -102,8 +107,10 @@ def convergence_study(name: str, torque: str, mu: float, nu: float, x_hinge: np.
                                 T=T, h=h)
         else:
             ref = sample_states(spec("exact", r=R_TWIN), torque, mu, nu, x_hinge, T=T, h=h)
-    err = np.array([state_distance(X, ref).max() for X in runs])
-    succ = np.array([state_distance(a, b).max() for a, b in itertools.pairwise(runs)])
+    late = np.arange(runs[0].shape[0]) * h >= T / 2.0 - 1e-9
+    err = np.array([state_distance(X, ref)[late].max() for X in runs])
+    err_sup = np.array([state_distance(X, ref).max() for X in runs])
+    succ = np.array([state_distance(a, b)[late].max() for a, b in itertools.pairwise(runs)])
     if name == "timestep_tied":
         fit = observed_order(vals[:-1], succ)
     else:
@@ -111,6 +118,6 @@ def convergence_study(name: str, torque: str, mu: float, nu: float, x_hinge: np.
     reference = {"exact": f"exact r={R_TWIN:g}", "hinge": "hinge",
                  "finest": f"twin at timestep {vals[-1] / 2:g}"}[st["reference"]]
     return {"study": name, "parameter": st["parameter"], "values": np.array(vals), "error": err,
-            "successive": succ, "fit": fit, "expected": st["expected"], "reference": reference,
+            "error_sup": err_sup, "successive": succ, "fit": fit, "expected": st["expected"], "reference": reference,
             "fixed": {k: (list(v) if isinstance(v, tuple) else v) for k, v in st["fixed"].items()},
             "T": float(T), "h": float(h)}

@@ -98,7 +98,7 @@ def fig_convergence(res: dict[str, Any], path: Path) -> Path:
         ax.loglog(vv, fit["prefactor"] * vv ** fit["order"], "k:", lw=1,
                   label=f"order {fit['order']:.2f} (expected {c['expected']:g})")
         ax.set_xlabel(c["parameter"], fontsize=7)
-        ax.set_ylabel(f"max distance over T = {c['T']:g}", fontsize=7)
+        ax.set_ylabel(f"max distance, {c['T'] / 2:g} <= t <= {c['T']:g}", fontsize=7)
         ax.set_title(name, fontsize=9)
         ax.legend(fontsize=6)
         ax.xaxis.set_minor_formatter(NullFormatter())

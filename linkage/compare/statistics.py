@@ -303,8 +303,9 @@ def r_dependence(comparisons: dict[str, Any], models: dict[str, Any], *, family:
 
     ``comparisons`` maps ``"<label> vs hinge"`` to :func:`compare_models` results and ``models`` maps
     labels to their specification and summary. Returns ``r`` (increasing), ``distance`` {stat: (k,)},
-    ``error`` {stat: (k,)}, ``agree`` (k,) (Holm verdict at each r) and ``r_match``: the largest r of the
-    sweep at and below which every r agrees with the hinge within the error bars (None if none).
+    ``error`` {stat: (k,)}, ``agree`` (k,) (Holm verdict at each r), ``r_match``: the largest r of the
+    sweep at and below which every r agrees with the hinge within the error bars (None if none),
+    and ``r_match_by_test``: the same for each test alone (its own p-value above ALPHA).
     """
     rows = []
     for lab, m in models.items():
@@ -318,8 +319,18 @@ def r_dependence(comparisons: dict[str, Any], models: dict[str, Any], *, family:
             if all(k in comparisons[key]["tests"] for _r, key in rows)}
     err = {k: np.array([comparisons[key]["tests"][k]["err"] for _r, key in rows]) for k in dist}
     agree = np.array([bool(comparisons[key]["verdict"]["agree"]) for _r, key in rows])
-    r_match = None
-    for i in range(len(rows)):
-        if agree[: i + 1].all():
-            r_match = float(r[i])
-    return {"family": family, "r": r, "distance": dist, "error": err, "agree": agree, "r_match": r_match}
+
+    def largest(ok: np.ndarray) -> float | None:
+        out = None
+        for i in range(len(ok)):
+            if ok[: i + 1].all():
+                out = float(r[i])
+        return out
+
+    names = sorted(set.intersection(*(set(comparisons[key]["tests"]) for _r, key in rows))) if rows else []
+    by_test = {}
+    for k in names:
+        ps = [comparisons[key]["tests"][k]["p_value"] for _r, key in rows]
+        by_test[k] = largest(np.array([p is None or p > ALPHA for p in ps]))
+    return {"family": family, "r": r, "distance": dist, "error": err, "agree": agree,
+            "r_match": largest(agree), "r_match_by_test": by_test}

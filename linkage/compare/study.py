@@ -172,7 +172,8 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
         res["convergence"] = {}
         for name, st in conv.STUDIES.items():
             res["convergence"][name] = part(
-                f"convergence-{name}", {"T": p.conv_T, "values": list(st["values"]), "h": 0.1},
+                f"convergence-{name}", {"T": p.conv_T, "values": list(st["values"]), "h": 0.1,
+                                        "window": "late half"},
                 lambda name=name: conv.convergence_study(name, torque, mu, nu, x_h, T=p.conv_T),
                 f"convergence in {name}")
     if "statistics" in parts:
@@ -243,6 +244,7 @@ def compact(res: dict[str, Any]) -> dict[str, Any]:
                                                 for k, d in tr["distance"].items()}}
     if "convergence" in res:
         out["convergence"] = {k: {"parameter": c["parameter"], "values": c["values"], "error": c["error"],
+                                  "error_sup": c["error_sup"],
                                   "successive": c["successive"], "order": c["fit"]["order"],
                                   "pairwise": c["fit"]["pairwise"], "expected": c["expected"],
                                   "reference": c["reference"], "T": c["T"]}
@@ -263,6 +265,7 @@ def compact(res: dict[str, Any]) -> dict[str, Any]:
                                             for t, v in c["tests"].items()}}
                               for k, c in res["comparisons"].items()}
         out["r_dependence"] = {f: {"r": d["r"], "agree": d["agree"], "r_match": d["r_match"],
+                                   "r_match_by_test": d["r_match_by_test"],
                                    "distance": d["distance"], "error": d["error"]}
                                for f, d in res["r_dependence"].items()}
     if "softness" in res:

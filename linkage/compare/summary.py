@@ -37,7 +37,7 @@ def trajectory_section(out: dict[str, Any]) -> list[str]:
 
 def convergence_section(out: dict[str, Any]) -> list[str]:
     """Lines: the convergence table (errors per value, observed and expected orders)."""
-    lines = ["| study | parameter (values) | max distance over the horizon | observed order | expected |",
+    lines = ["| study | parameter (values) | max distance over T/2 ≤ t ≤ T | observed order | expected |",
              "|---|---|---|---|---|"]
     for name, c in out["convergence"].items():
         vals = ", ".join(f"{v:g}" for v in c["values"])
@@ -71,9 +71,17 @@ def comparisons_section(out: dict[str, Any]) -> list[str]:
         lines.append(f"| {k} | {verdict} | {max(zs) if zs else float('nan'):.2f} | "
                      + " | ".join("" if p is None else f"{p:.3g}" for p in ps) + " |")
     rd = out["r_dependence"]
-    lines += ["", "r at and below which the model matches the hinge limit within the error bars: "
-              + ", ".join(f"{f}: {'none of the sweep' if d['r_match'] is None else d['r_match']}"
-                          for f, d in rd.items()) + "."]
+    lines += ["", "r at and below which the model matches the hinge limit within the error bars (all tests, "
+              "Holm): " + ", ".join(f"{f}: {'none of the sweep' if d['r_match'] is None else d['r_match']}"
+                                   for f, d in rd.items()) + ". Each test alone:", "",
+              "| test | " + " | ".join(rd) + " |", "|---|" + "---|" * len(rd)]
+    names = sorted(set.union(*(set(d.get("r_match_by_test", {})) for d in rd.values())))
+    for k in names:
+        cells = []
+        for d in rd.values():
+            v = d.get("r_match_by_test", {}).get(k, "n/a")
+            cells.append("none" if v is None else f"{v:g}" if isinstance(v, float) else str(v))
+        lines.append(f"| {k} | " + " | ".join(cells) + " |")
     return lines
 
 

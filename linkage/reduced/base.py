@@ -234,11 +234,35 @@ class ReducedSystem:
             raise TypeError(f"V must be a real array of shape ({self.dim}, k), got {V!r}") from None
         if Vm.ndim != 2 or Vm.shape[0] != self.dim or Vm.shape[1] < 1:
             raise ValueError(f"V must have shape ({self.dim}, k) with k >= 1, got shape {Vm.shape}")
-        out, Vo, st, maxres, done = self._k_tan(a, float(t), float(dt), int(nsteps), Vm, self._p,
-                                                self._mode, self.drift_tol, self.input_tol)
+        out, Vo, _logs, st, maxres, done = self._k_tan(a, float(t), float(dt), int(nsteps), 0, Vm,
+                                                       self._p, self._mode, self.drift_tol,
+                                                       self.input_tol)
         if st or self._tracking:
             self._check_status(st, maxres, done, float(t), float(dt), a)
         return out, Vo
+
+    def tangent_qr(self, x, t: float, dt: float, nsteps: int, nintervals: int, V):
+        """Benettin's loop in one compiled call (optional fast path for Lyapunov spectra).
+
+        ``nintervals`` times: :meth:`advance_tangent` over ``nsteps`` steps, then the QR
+        factorisation of V (modified Gram-Schmidt; positive diagonal), V <- Q. Returns
+        (x (n,), Q (n, k), logR (nintervals, k)) with logR[i, j] = log R_jj of interval i; equal to
+        the Python loop of advance_tangent and numpy's QR (with signs fixed) to round-off.
+        """
+        check_step(dt, nsteps)
+        if not (isinstance(nintervals, (int, np.integer)) and nintervals >= 1):
+            raise ValueError(f"nintervals must be a positive integer, got {nintervals!r}")
+        a = self._fast_state(x)
+        Vm = np.ascontiguousarray(V, dtype=np.float64)
+        if Vm.ndim != 2 or Vm.shape[0] != self.dim or not 1 <= Vm.shape[1] <= self.dim:
+            raise ValueError(f"V must have shape ({self.dim}, k) with 1 <= k <= {self.dim}, got "
+                             f"shape {Vm.shape}")
+        out, Q, logs, st, maxres, done = self._k_tan(a, float(t), float(dt), int(nsteps),
+                                                     int(nintervals), Vm, self._p, self._mode,
+                                                     self.drift_tol, self.input_tol)
+        if st or self._tracking:
+            self._check_status(st, maxres, done, float(t), float(dt), a)
+        return out, Q, logs
 
     def tangent_basis(self, x) -> np.ndarray:
         """(n, p) orthonormal basis of the physical tangent space at x.

@@ -387,6 +387,32 @@ def _jv(J, V, K):
             K[i, j] = a
 
 
+@numba.njit(cache=True, error_model=NUMPY)
+def _mgs(V, logr):
+    """V (n, k) -> Q in place by modified Gram-Schmidt (twice, for orthogonality to round-off);
+    logr[j] = log R_jj (R_jj > 0; -inf for a column the map annihilated)."""
+    n, k = V.shape
+    for j in range(k):
+        rjj = 0.0
+        for _rep in range(2):
+            for i in range(j):
+                r = 0.0
+                for a in range(n):
+                    r += V[a, i] * V[a, j]
+                for a in range(n):
+                    V[a, j] -= r * V[a, i]
+            nrm = 0.0
+            for a in range(n):
+                nrm += V[a, j] * V[a, j]
+            nrm = math.sqrt(nrm)
+            if _rep == 0:
+                rjj = nrm
+            if nrm > 0.0:
+                for a in range(n):
+                    V[a, j] /= nrm
+        logr[j] = math.log(rjj) if rjj > 0.0 else -math.inf
+
+
 # ---------------------------------------------------------------- the specialised loops
 
 
@@ -394,13 +420,26 @@ def _make(kind, field, field_jac, after, proj0, entry):
     """Compiled loops of one system (closures over its field, Jacobian, after-step, projection).
 
     Returns (trajectory, advance_tangent, field_jacobian, dop853), exposed through the cached
-    module-level kernels below (closures cannot be cached themselves). ``advance`` is a trajectory
-    of one sample: every compiled function costs about a second of compile time here.
+    module-level kernels below. Each closure gets a qualname unique to the system: numba names
+    compiled code by qualname and a per-process counter, so the cached code of two systems'
+    same-named closures could collide in another process and run the wrong system's code (seen:
+    the averaged circuit's Jacobian computed by the potential model's). ``advance`` is a
+    trajectory of one sample.
     """
     trig = kind != EXACT
     circuit = kind == CIRCUIT
+    label = {HINGE: "hinge", EXACT: "exact", POTENTIAL: "potential", CIRCUIT: "circuit",
+             AVERAGED: "averaged"}[kind]
 
-    @numba.njit(inline=INLINE, error_model=NUMPY)
+    def jit(inline):
+        """numba.njit under a qualname unique to this system (see the docstring)."""
+        def deco(fn):
+            fn.__qualname__ = f"{label}_{fn.__name__}"
+            fn.__name__ = f"{label}_{fn.__name__}"
+            return numba.njit(inline=INLINE if inline else "never", error_model=NUMPY)(fn)
+        return deco
+
+    @jit(inline=True)
     def carrier(t, dt, p):
         if not circuit:
             return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
@@ -412,7 +451,7 @@ def _make(kind, field, field_jac, after, proj0, entry):
         c1 = c0 * ch - s0 * sh
         return s0, c0, s1, c1, s1 * ch + c1 * sh, c1 * ch - s1 * sh
 
-    @numba.njit(inline=INLINE, error_model=NUMPY)
+    @jit(inline=True)
     def step(t, x, dt, p, f, acc, xs, sb, cb, sn, cs, d, g, H, th):
         """One RK4 step of x in place; on return sn, cs hold sin, cos of the new angles."""
         n = x.shape[0]
@@ -448,7 +487,7 @@ def _make(kind, field, field_jac, after, proj0, entry):
             _shift(sb, cb, d, sn, cs)
         _wrap(x)
 
-    @numba.njit(inline=INLINE, error_model=NUMPY)
+    @jit(inline=True)
     def run(x, t0, s0, dt, nsteps, p, mode, tol, f, acc, xs, sb, cb, sn, cs, d, g, H, th):
         """nsteps steps of x in place, the first at time t0 + s0 dt: (status, max residual, done)."""
         maxres = 0.0
@@ -462,7 +501,7 @@ def _make(kind, field, field_jac, after, proj0, entry):
             return NONFINITE, maxres, nsteps
         return OK, maxres, nsteps
 
-    @numba.njit(error_model=NUMPY)
+    @jit(inline=False)
     def trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
         n = x0.shape[0]
         x = x0.copy()
@@ -484,7 +523,7 @@ def _make(kind, field, field_jac, after, proj0, entry):
                 return X, st, maxres, m + 1
         return X, OK, maxres, nsamples
 
-    @numba.njit(inline=INLINE, error_model=NUMPY)
+    @jit(inline=True)
     def tangent_step(t, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs, d, D, g, H, th, g2,
                      H2):
         """One RK4 step of the state and of the variational equations (the step's exact Jacobian)."""
@@ -531,12 +570,16 @@ def _make(kind, field, field_jac, after, proj0, entry):
             _shift(sb, cb, d, sn, cs)
         _wrap(x)
 
-    @numba.njit(error_model=NUMPY)
-    def advance_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
+    @jit(inline=False)
+    def advance_tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol):
+        """nint = 0: nsteps steps of state and tangent vectors. nint >= 1: nint intervals of nsteps
+        steps, each followed by the QR factorisation of V (modified Gram-Schmidt, positive diagonal):
+        V is replaced by Q and log R_jj is stored in logs[interval, j] (Benettin's method)."""
         n = x0.shape[0]
         k = V0.shape[1]
         x = x0.copy()
         V = V0.copy()
+        logs = np.zeros((nint, k))
         f, acc, xs = np.empty(n), np.empty(n), np.empty(n)
         KV, accV, Vs = np.empty((n, k)), np.empty((n, k)), np.empty((n, k))
         J = np.zeros((n, n))
@@ -544,28 +587,33 @@ def _make(kind, field, field_jac, after, proj0, entry):
         D, g, H, th, g2, H2 = (np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
                                np.empty(3), np.empty((3, 3)))
         if not (_finite(x) and _finite(V.ravel())):
-            return x, V, BADINPUT, 0.0, 0
+            return x, V, logs, BADINPUT, 0.0, 0
         st, maxres = entry(x, p, mode, tol, itol, sn, cs, g, H, th)
         if st != OK:
-            return x, V, st, maxres, 0
+            return x, V, logs, st, maxres, 0
         project = mode == MODE_PROJECT and kind in (HINGE, EXACT)
         if project:
             proj0(x, p, sn, cs, g, H, th)  # on the surface now: only fills grad C, Hess C
             _project_tangent(x, g, H, V)
-        for s in range(nsteps):
-            tangent_step(t0 + s * dt, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs, d, D,
-                         g, H, th, g2, H2)
-            st, res = after(x, p, mode, tol, sn, cs, g, H, th)
-            maxres = max(maxres, res)
-            if st != OK:
-                return x, V, st, maxres, s + 1
-            if project:
-                _project_tangent(x, g, H, V)
+        done = 0
+        for m in range(max(nint, 1)):
+            for _s in range(nsteps):
+                tangent_step(t0 + done * dt, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs,
+                             d, D, g, H, th, g2, H2)
+                done += 1
+                st, res = after(x, p, mode, tol, sn, cs, g, H, th)
+                maxres = max(maxres, res)
+                if st != OK:
+                    return x, V, logs, st, maxres, done
+                if project:
+                    _project_tangent(x, g, H, V)
+            if nint > 0:
+                _mgs(V, logs[m])
         if not (_finite(x) and _finite(V.ravel())):
-            return x, V, NONFINITE, maxres, nsteps
-        return x, V, OK, maxres, nsteps
+            return x, V, logs, NONFINITE, maxres, done
+        return x, V, logs, OK, maxres, done
 
-    @numba.njit(error_model=NUMPY)
+    @jit(inline=False)
     def field_jacobian(t, x, p):
         n = x.shape[0]
         f = np.empty(n)
@@ -578,13 +626,13 @@ def _make(kind, field, field_jac, after, proj0, entry):
         field_jac(x, sn, cs, math.sin(om * t), math.cos(om * t), p, f, J, D, g, H, th, g2, H2)
         return f, J
 
-    @numba.njit(inline=INLINE, error_model=NUMPY)
+    @jit(inline=True)
     def field_lib(t, x, p, out, sn, cs, g, H, th):
         _trig(x, sn, cs)
         om = p[P_OMEGA]
         field(x, sn, cs, math.sin(om * t), math.cos(om * t), p, out, g, H, th)
 
-    @numba.njit(error_model=NUMPY)
+    @jit(inline=False)
     def dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5):
         n = x0.shape[0]
         ns = 12
@@ -691,9 +739,10 @@ _A_TRAJ, _A_TAN, _A_FJ, _A_DOP = _A
 # itol -> OFFSURFACE, else x0 is projected; unprojected modes check it against tol (MODE_RAISE).
 # trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol)
 #     -> (X (nsamples, n), status, maxres, rows)
-# tangent(x0, t0, dt, nsteps, V0 (n, k), p, mode, tol, itol) -> (x, V, status, maxres, done): the
-#     exact Jacobian of the RK4 step; in MODE_PROJECT followed by the linearised projection (and V0
-#     first mapped by the linearised projection at x0); MODE_PROJECT_STATE projects the state only
+# tangent(x0, t0, dt, nsteps, nint, V0 (n, k), p, mode, tol, itol) -> (x, V, logs (nint, k), status,
+#     maxres, done): the exact Jacobian of the RK4 step; in MODE_PROJECT followed by the linearised
+#     projection (and V0 first mapped by the linearised projection at x0); MODE_PROJECT_STATE
+#     projects the state only. nint >= 1: nint intervals of nsteps, each followed by QR (logs).
 # field_jacobian(t, x, p) -> (f (n,), J (n, n))
 # dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5)
 #     -> (X (m, n), status, maxres, accepted, rejected, rows)
@@ -706,8 +755,8 @@ def hinge_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
 
 
 @numba.njit(**_NJ)
-def hinge_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
-    return _H_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
+def hinge_tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol):
+    return _H_TAN(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
@@ -726,8 +775,8 @@ def exact_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
 
 
 @numba.njit(**_NJ)
-def exact_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
-    return _E_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
+def exact_tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol):
+    return _E_TAN(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
@@ -746,8 +795,8 @@ def potential_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
 
 
 @numba.njit(**_NJ)
-def potential_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
-    return _P_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
+def potential_tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol):
+    return _P_TAN(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
@@ -766,8 +815,8 @@ def circuit_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
 
 
 @numba.njit(**_NJ)
-def circuit_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
-    return _C_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
+def circuit_tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol):
+    return _C_TAN(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
@@ -786,8 +835,8 @@ def averaged_trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
 
 
 @numba.njit(**_NJ)
-def averaged_tangent(x0, t0, dt, nsteps, V0, p, mode, tol, itol):
-    return _A_TAN(x0, t0, dt, nsteps, V0, p, mode, tol, itol)
+def averaged_tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol):
+    return _A_TAN(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol)
 
 
 @numba.njit(**_NJ)
@@ -878,3 +927,16 @@ def exact_project(x0, p):
 #: kind -> (constraint_values, project) of the constrained systems
 CONSTRAINT_KERNELS = {HINGE: (hinge_constraint_values, hinge_project),
                       EXACT: (exact_constraint_values, exact_project)}
+
+
+def _check_cache() -> None:
+    from linkage.reduced.cache import invalidate_stale
+
+    try:
+        path = hinge_trajectory._cache._cache_path  # numba's cache folder for this package
+    except AttributeError:  # pragma: no cover - a numba without this attribute: nothing to do
+        return
+    invalidate_stale(path)
+
+
+_check_cache()

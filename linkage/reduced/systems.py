@@ -69,17 +69,21 @@ class LinkageSystem(ReducedSystem):
     def initial_state(self, seed: int | None = None) -> np.ndarray:
         """A state on the constraint surface, deterministic in seed (None means 0).
 
-        Angles on the Schwarz surface (projected onto F = 0 for the exact model), a random velocity
+        Angles on the Schwarz surface (for the exact model: linkage.geometry.surface_point on
+        F = 0), a random velocity
         tangent to it with |theta_dot| = sqrt(2 W) for the conservative flows and 0.01 ("small
         initial velocity", W = 5e-5) for the dissipative ones.
         """
         rng = np.random.default_rng(0 if seed is None else seed)
-        th = schwarz_point(rng)
-        x = np.concatenate([th, np.zeros(3)])
         if self.kind == EXACT:
-            x = self.project(x)
+            from linkage.geometry import surface_point
+
+            th = surface_point(rng, self.params["r"], self.params["R"])
+            x = self.project(np.concatenate([th, np.zeros(3)]))
             grad = self._k_cv(x[None, :], self._p)[2][0]
         else:
+            th = schwarz_point(rng)
+            x = np.concatenate([th, np.zeros(3)])
             grad = -np.sin(th)
         x[3:6] = tangent_velocity(rng, grad, self._speed)
         return self.project(x) if self.constrained else x
@@ -181,9 +185,9 @@ def make_system(name: str, **kw: Any) -> ReducedSystem:
             dt = DT_DISSIPATIVE
         kind = {"geodesic": HINGE, "hinge": HINGE, "exact": EXACT, "potential": POTENTIAL}[name]
         if name == "exact":
-            from linkage.geometry import check_lengths
+            from linkage.geometry import check_assembly
 
-            r, R = check_lengths(given.get("r", R_PIN_DEFAULT), given.get("R", R_ROD_DEFAULT))
+            r, R = check_assembly(given.get("r", R_PIN_DEFAULT), given.get("R", R_ROD_DEFAULT))
             params["r"] = pvec[P_R] = r
             params["R"] = pvec[P_RROD] = R
         return LinkageSystem(name, kind, pvec, params, speed=speed, default_dt=dt, **opts)

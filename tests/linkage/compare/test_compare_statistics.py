@@ -83,3 +83,22 @@ def test_time_to_tolerance_and_distance():
     A = np.array([[2 * math.pi, 0.0, -math.pi, 0.1, 0.0, 0.0]])
     B = np.array([[0.0, 2 * math.pi, math.pi, 0.0, 0.0, 0.0]])
     assert state_distance(A, B)[0] == pytest.approx(0.1, abs=1e-12)
+
+
+def test_r_match_is_the_largest_r_below_which_everything_agrees():
+    from linkage.compare.statistics import r_dependence
+
+    models = {"hinge": {"spec": {"model": "hinge"}}}
+    comps = {}
+    # r = 0.2 differs in W_std only, r = 0.1 and 0.05 agree everywhere, r = 0.025 differs in lambda1
+    for r, p_w, p_l in ((0.2, 0.001, 0.5), (0.1, 0.4, 0.6), (0.05, 0.7, 0.3), (0.025, 0.5, 0.001)):
+        lab = f"exact r={r:g}"
+        models[lab] = {"spec": {"model": "exact", "r": r}}
+        tests = {"W_std": {"p_value": p_w, "diff": 1.0, "err": 1.0},
+                 "lambda1": {"p_value": p_l, "diff": 0.1, "err": 0.1}}
+        comps[f"{lab} vs hinge"] = {"tests": tests, "verdict": holm({k: t["p_value"] for k, t in tests.items()})}
+    d = r_dependence(comps, models, family="exact")
+    np.testing.assert_array_equal(d["r"], [0.025, 0.05, 0.1, 0.2])
+    assert d["r_match"] is None  # the smallest r already differs
+    assert d["r_match_by_test"] == {"W_std": 0.1, "lambda1": None}
+    assert list(d["agree"]) == [False, True, True, False]

@@ -33,7 +33,7 @@ def test_adaptive_geodesic_conserves_energy_with_large_steps():
 
 
 def test_adaptive_returns_the_initial_state_at_t0_and_checks_times():
-    s = make_reduced("potential")
+    s = make_reduced("hinge")
     x0 = s.initial_state(0)
     X, _ = s.solve(x0, [0.0, 0.5], t0=0.0)
     np.testing.assert_array_equal(X[0], x0)

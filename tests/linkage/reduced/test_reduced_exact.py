@@ -31,8 +31,8 @@ def test_exact_multiplier_is_the_one_a_finite_difference_of_F_demands(torque, r,
         f0 = fdd(M)
         gg = f0 - fdd(M - g)
         assert gg == pytest.approx(g @ g, rel=1e-5)
-        assert lam == pytest.approx(f0 / gg, rel=1e-5, abs=1e-7)
-        assert abs(fdd(f[3:6])) < 1e-6 * abs(f0) + 1e-8
+        assert lam == pytest.approx(f0 / gg, rel=1e-5, abs=5e-8 / gg)  # FD error of f0 ~ 1e-8
+        assert abs(fdd(f[3:6])) < 1e-5 * abs(f0) + 5e-8  # round-off of F ~ 2e-16 / h^2 ~ 1e-8
 
 
 def test_exact_model_keeps_F_and_F_dot_zero():

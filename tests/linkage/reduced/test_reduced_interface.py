@@ -185,3 +185,19 @@ def test_angles_stay_small_over_long_runs():
     X = s.trajectory(s.initial_state(0), 0.0, 0.02, 50, 2000)
     assert np.all(np.abs(X[:, :3]) <= 4 * np.pi + 1e-12)
     assert np.max(np.abs(s.observe(X)["residual"])) < 1e-12
+
+
+def test_stale_numba_cache_entries_are_dropped_when_a_dependency_changes(tmp_path):
+    """numba checks a cached kernel only against its own file; the package checks its sources."""
+    from linkage.reduced.cache import _STAMP, fingerprint, invalidate_stale
+
+    for name in ("kernels.hinge_trajectory-1.py311.nbi", "exact.exact_field-2.py311.1.nbc",
+                 "other.f-3.py311.nbi"):
+        (tmp_path / name).write_text("x")
+    (tmp_path / _STAMP).write_text("an old fingerprint\n")
+    assert invalidate_stale(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [_STAMP, "other.f-3.py311.nbi"]
+    assert (tmp_path / _STAMP).read_text().strip() == fingerprint()
+    (tmp_path / "kernels.x-1.py311.nbi").write_text("x")
+    assert not invalidate_stale(tmp_path)  # sources unchanged: kept
+    assert (tmp_path / "kernels.x-1.py311.nbi").exists()

@@ -110,3 +110,25 @@ def test_unprojected_tangent_along_the_projected_orbit_keeps_the_two_neutral_dir
     assert s.residual(x1) < 1e-13
     np.testing.assert_allclose(V, W, atol=1e-10)
     assert np.linalg.matrix_rank(V, tol=1e-6) == 6
+
+
+@pytest.mark.parametrize("name", ["hinge", "potential"])
+def test_compiled_benettin_loop_equals_advance_tangent_and_qr(name):
+    s = make_reduced(name)
+    x = lively_state(s)
+    V0 = s.tangent_basis(x)  # physical frame (k = 4 for the hinge, 6 for the potential model)
+    x1, Q, logR = s.tangent_qr(x, 0.0, 0.02, 10, 30, V0)
+    y, W = x, V0
+    ref = []
+    for i in range(30):
+        y, W = s.advance_tangent(y, 0.2 * i, 0.02, 10, W)
+        q, r = np.linalg.qr(W)
+        sg = np.where(np.diag(r) < 0, -1.0, 1.0)
+        W = q * sg
+        ref.append(np.log(np.abs(np.diag(r))))
+    np.testing.assert_allclose(x1, y, atol=1e-13)
+    np.testing.assert_allclose(Q, W, atol=1e-12)
+    np.testing.assert_allclose(logR, np.array(ref), atol=1e-12)
+    np.testing.assert_allclose(Q.T @ Q, np.eye(Q.shape[1]), atol=1e-14)
+    with pytest.raises(ValueError, match="nintervals"):
+        s.tangent_qr(x, 0.0, 0.02, 10, 0, V0)
