@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from typing import Any
@@ -20,7 +21,6 @@ from linkage.reduced.layout import (
     MODE_TRACK,
     NPAR,
     P_H3,
-    P_KIND,
 )
 
 
@@ -32,7 +32,9 @@ class ConstraintDriftWarning(RuntimeWarning):
     """The constraint residual exceeded ``drift_tol`` (``on_drift="warn"``, projection off)."""
 
 
+@functools.lru_cache(maxsize=1)
 def _dop853_tables():
+    """Dormand-Prince 8(5,3) tables (A (12, 12), B, C, E3, E5) from scipy (imported on first use)."""
     from scipy.integrate._ivp import dop853_coefficients as d
 
     n = d.N_STAGES
@@ -48,14 +50,14 @@ class ReducedSystem:
     name : registry name (``"hinge"``, ``"exact"``, ...). kind : system code (linkage.reduced.layout).
     pvec : (NPAR,) float parameter vector of the kernels. params : the JSON parameters (``params``).
     project : constrained systems only: project onto the constraint after each step (default True).
-    project_tangent : with ``project``, also map the tangent vectors by the linearised projection
-        (default True: they stay in the physical tangent space and the normal directions are
-        annihilated). False: the tangent vectors follow the unprojected RK4 step along the projected
-        orbit, so the full 6-D spectrum shows the paper's two neutral non-physical exponents.
         With ``project=False`` the residual max(|C|, |C_dot|) is checked after every step against
         ``drift_tol`` and ``on_drift`` says what happens when it is exceeded: ``"raise"``
         (:class:`ConstraintDriftError`) or ``"warn"`` (:class:`ConstraintDriftWarning`, and the
         largest residual seen is kept in ``max_residual``). Never silently accepted.
+    project_tangent : with ``project``, also map the tangent vectors by the linearised projection
+        (default True: they stay in the physical tangent space and the normal directions are
+        annihilated). False: the tangent vectors follow the unprojected RK4 step along the projected
+        orbit, so the full 6-D spectrum shows the paper's two neutral non-physical exponents.
     input_tol : constrained, projected systems: states handed to ``advance`` may be off the
         constraint by at most this residual (they are projected first); farther ones are refused.
     default_dt : the step (time units) the command line uses when ``--dt`` is not given.
@@ -81,7 +83,6 @@ class ReducedSystem:
         p[: len(pvec)] = pvec
         if p[P_H3] == 0.0:
             p[P_H3] = 6e-6
-        p[P_KIND] = self.kind
         self._p = np.ascontiguousarray(p, dtype=np.float64)
         for nm, v in (("project", project), ("project_tangent", project_tangent)):
             if not isinstance(v, (bool, np.bool_)):
@@ -375,11 +376,9 @@ class ReducedSystem:
             h0 = self.default_dt * (rtol / 1e-10) ** (1 / 8) * 4.0
         X, st, maxres, acc, rej, rows = self._k_dop(
             a, float(t0), te, self._p, self._mode, self.drift_tol, float(rtol), float(atol), float(h0),
-            int(max_steps), *_DOP853)
+            int(max_steps), *_dop853_tables())
         if st == K.MAXSTEPS:
             raise ValueError(f"{self.name}: max_steps={max_steps} reached at sample {rows}/{te.size}")
         self._check_status(st, maxres, acc, float(t0), 0.0, X[:rows])
         return X, {"accepted": int(acc), "rejected": int(rej), "nfev": int(13 * (acc + rej) + 1)}
 
-
-_DOP853 = _dop853_tables()

@@ -182,7 +182,7 @@ def _residual_sc(x, sn, cs):
     return max(abs(G), abs(v))
 
 
-@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+@numba.njit(cache=True, error_model=NUMPY)
 def _project_hinge(x, sn, cs, g, H):
     """Projection onto G = 0, G_dot = 0 given sn, cs = sin, cos of x[:3] (updated in place).
 
@@ -434,8 +434,8 @@ def _make(kind, field, field_jac, after, proj0, entry):
     def jit(inline):
         """numba.njit under a qualname unique to this system (see the docstring)."""
         def deco(fn):
-            fn.__qualname__ = f"{label}_{fn.__name__}"
-            fn.__name__ = f"{label}_{fn.__name__}"
+            fn.__name__ = f"_make_{label}_{fn.__name__}"  # distinct from the public kernels too
+            fn.__qualname__ = fn.__name__
             return numba.njit(inline=INLINE if inline else "never", error_model=NUMPY)(fn)
         return deco
 
@@ -469,14 +469,12 @@ def _make(kind, field, field_jac, after, proj0, entry):
                 for i in range(3):
                     d[i] = a * f[i]
                 _shift(sb, cb, d, sn, cs)
-            if st == 3:
-                field(xs, sn, cs, sO2, cO2, p, f, g, H, th)
-                for i in range(n):
-                    acc[i] += f[i]
-            else:
-                field(xs, sn, cs, sO1, cO1, p, f, g, H, th)
-                for i in range(n):
-                    acc[i] += 2.0 * f[i]
+            w = 1.0 if st == 3 else 2.0
+            sO = sO2 if st == 3 else sO1
+            cO = cO2 if st == 3 else cO1
+            field(xs, sn, cs, sO, cO, p, f, g, H, th)
+            for i in range(n):
+                acc[i] += w * f[i]
         h6 = dt / 6.0
         for i in range(n):
             di = h6 * acc[i]
@@ -549,10 +547,9 @@ def _make(kind, field, field_jac, after, proj0, entry):
                     d[i] = a * f[i]
                 _shift(sb, cb, d, sn, cs)
             w = 1.0 if st == 3 else 2.0
-            if st == 3:
-                field_jac(xs, sn, cs, sO2, cO2, p, f, J, D, g, H, th, g2, H2)
-            else:
-                field_jac(xs, sn, cs, sO1, cO1, p, f, J, D, g, H, th, g2, H2)
+            sO = sO2 if st == 3 else sO1
+            cO = cO2 if st == 3 else cO1
+            field_jac(xs, sn, cs, sO, cO, p, f, J, D, g, H, th, g2, H2)
             _jv(J, Vs, KV)
             for i in range(n):
                 acc[i] += w * f[i]
@@ -567,7 +564,7 @@ def _make(kind, field, field_jac, after, proj0, entry):
             for j in range(k):
                 V[i, j] += h6 * accV[i, j]
         if trig:
-            _shift(sb, cb, d, sn, cs)
+            _shift(sb, cb, d, sn, cs)  # as in the state step: the same orbit, bit for bit
         _wrap(x)
 
     @jit(inline=False)

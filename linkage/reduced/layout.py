@@ -18,8 +18,7 @@ P_RROD = 4     # rod length R (exact)
 P_GAMMA = 5    # leak rate gamma (circuits)
 P_OMEGA = 6    # reference frequency Omega (circuit (27))
 P_H3 = 7       # step of the centred difference of the Hessian of F (exact Jacobian), radians
-P_KIND = 8     # the system code itself (the kernels dispatch on it)
-NPAR = 9
+NPAR = 8
 
 # Integration modes.
 MODE_PROJECT = 0     # project onto the constraint after every step

@@ -1,4 +1,4 @@
-"""The seven reduced systems of the paper as classes, with their parameters, defaults and initial states."""
+"""The six reduced systems of the paper as classes, with their parameters, defaults and initial states."""
 
 from __future__ import annotations
 
