@@ -48,7 +48,7 @@ def register(p: argparse.ArgumentParser) -> None:
     m.add_argument("--quick", dest="preset", action="store_const", const="quick",
                    help="short runs, minutes on 2 cores (the default)")
     m.add_argument("--full", dest="preset", action="store_const", const="full",
-                   help="the long runs of docs/compare.md (about an hour of one core per parameter set)")
+                   help="the long runs of docs/compare.md (about 20 minutes of one core per parameter set)")
     m.add_argument("--preset", dest="preset", choices=tuple(PRESETS), help=argparse.SUPPRESS)
     g.add_argument("--parts", default=None,
                    help=f"comma-separated subset of {','.join(PARTS)} (default: all)")

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy import stats as sps
 
 from linkage.compare import statistics as stat
 
@@ -53,11 +54,14 @@ def fig_trajectory(raws: list[dict[str, Any]], path: Path) -> Path:
     """Distance in (theta, theta_dot) against time from the same point, one panel per case."""
     plt = _plt()
     raws = [r for r in raws if "trajectory" in r]
-    fig, axes = plt.subplots(1, len(raws), figsize=(5.0 * len(raws), 3.8), squeeze=False)
-    for ax, res in zip(axes[0], raws):
+    ncol = min(2, len(raws))
+    nrow = math.ceil(len(raws) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6.0 * ncol, 4.0 * nrow), squeeze=False)
+    for ax, res in zip(axes.ravel(), raws):
         tr = res["trajectory"]
         t = tr["t"]
         rs = tr["r_values"]
+        lo = np.inf
         for k, d in tr["distance"].items():
             a = k.split(" vs ")[0]
             b = k.split(" vs ")[1]
@@ -65,46 +69,53 @@ def fig_trajectory(raws: list[dict[str, Any]], path: Path) -> Path:
             color = {"twin": "tab:red" if b.startswith("exact") else "tab:purple", "exact": "tab:blue"}[
                 a.split()[0]]
             ls = ["-", "--", ":", "-."][sorted(rs, reverse=True).index(r) % 4]
-            ax.semilogy(t, np.maximum(d, 1e-16), color=color, ls=ls, lw=1.2, label=k)
+            pos = d > 0
+            ax.semilogy(t[pos], d[pos], color=color, ls=ls, lw=1.2, label=k)
+            if pos.any():
+                lo = min(lo, float(d[pos].min()))
         for tol in tr["tolerances"]:
             ax.axhline(tol, color="0.7", lw=0.6, zorder=0)
+        ax.set_ylim(bottom=max(lo / 2.0, 1e-12))
         ax.set_xlabel("time")
         ax.set_ylabel("distance in (theta, theta_dot)")
         ax.set_title(_case_title(res), fontsize=9)
-        ax.legend(fontsize=6, loc="lower right")
+        ax.legend(fontsize=6, loc="lower right", ncol=2)
+    for ax in axes.ravel()[len(raws):]:
+        ax.set_visible(False)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
 
 
-def fig_convergence(res: dict[str, Any], path: Path) -> Path:
-    """Log-log error against each convergence parameter, with the fitted observed order."""
+def fig_convergence(raws: list[dict[str, Any]], path: Path) -> Path:
+    """Log-log error against each convergence parameter, with the fitted observed order; one row per case."""
     plt = _plt()
     from matplotlib.ticker import NullFormatter
 
-    cs = res["convergence"]
-    fig, axes = plt.subplots(1, len(cs), figsize=(3.4 * len(cs), 3.3), squeeze=False)
-    for ax, (name, c) in zip(axes[0], cs.items()):
-        v = np.asarray(c["values"])
-        if name == "timestep_tied":
-            ax.loglog(v, c["error"], "o-", color="tab:blue", label="to exact")
-            ax.loglog(v[:-1], c["successive"], "s-", color="tab:red", label="successive")
-            vv = v[:-1]
-        else:
-            ax.loglog(v, c["error"], "o-", color="tab:red", label=f"to {c['reference']}")
-            vv = v
-        fit = c["fit"]
-        ax.loglog(vv, fit["prefactor"] * vv ** fit["order"], "k:", lw=1,
-                  label=f"order {fit['order']:.2f} (expected {c['expected']:g})")
-        ax.set_xlabel(c["parameter"], fontsize=7)
-        ax.set_ylabel(f"max distance, {c['T'] / 2:g} <= t <= {c['T']:g}", fontsize=7)
-        ax.set_title(name, fontsize=9)
-        ax.legend(fontsize=6)
-        ax.xaxis.set_minor_formatter(NullFormatter())
-    fig.suptitle(_case_title(res), fontsize=9)
+    raws = [r for r in raws if "convergence" in r]
+    ncol = max(len(r["convergence"]) for r in raws)
+    fig, axes = plt.subplots(len(raws), ncol, figsize=(3.4 * ncol, 3.0 * len(raws)), squeeze=False)
+    for i, res in enumerate(raws):
+        for ax, (name, c) in zip(axes[i], res["convergence"].items()):
+            v = np.asarray(c["values"])
+            if name == "timestep_tied":
+                ax.loglog(v, c["error"], "o-", color="tab:blue", label="to exact")
+                ax.loglog(v[:-1], c["successive"], "s-", color="tab:red", label="successive")
+                vv = v[:-1]
+            else:
+                ax.loglog(v, c["error"], "o-", color="tab:red", label=f"to {c['reference']}")
+                vv = v
+            fit = c["fit"]
+            ax.loglog(vv, fit["prefactor"] * vv ** fit["order"], "k:", lw=1,
+                      label=f"order {fit['order']:.2f} (expected {c['expected']:g})")
+            ax.set_xlabel(c["parameter"], fontsize=7)
+            ax.set_ylabel(f"max distance, {c['T'] / 2:g} <= t <= {c['T']:g}", fontsize=7)
+            ax.set_title(f"{name}: {_case_title(res)}", fontsize=7)
+            ax.legend(fontsize=6)
+            ax.xaxis.set_minor_formatter(NullFormatter())
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
 
@@ -183,28 +194,46 @@ def fig_spectra(raws: list[dict[str, Any]], path: Path) -> Path:
 
 
 def fig_rdependence(raws: list[dict[str, Any]], path: Path) -> Path:
-    """|difference to hinge| / error bar of each scalar statistic against r (twin filled, exact open)."""
+    """Distance to the hinge model against r, twin (red) and exact (blue), one column per case.
+
+    Top: Wasserstein distance W1 between the distributions of cos theta1 (grey: the distance between
+    the two halves of the hinge's own series, a noise floor). Bottom: |lambda1 - lambda1(hinge)| with
+    its error bar, and the error bar alone (grey) for scale. The dotted line is proportional to r.
+    """
     plt = _plt()
+    from matplotlib.ticker import NullFormatter
+
     raws = [r for r in raws if "r_dependence" in r]
-    fig, axes = plt.subplots(1, len(raws), figsize=(4.4 * len(raws), 3.6), squeeze=False)
-    markers = dict(zip(stat.SCALARS, "osD^v<>"))
-    for ax, res in zip(axes[0], raws):
-        for fam, fill in (("exact", "none"), ("twin", None)):
-            d = res["r_dependence"][fam]
-            if len(d["r"]) == 0:
+    fig, axes = plt.subplots(2, len(raws), figsize=(4.2 * len(raws), 6.2), squeeze=False)
+    for j, res in enumerate(raws):
+        for fam in ("exact", "twin"):
+            rows = sorted((m["spec"]["r"], lab) for lab, m in res["models"].items()
+                          if m["spec"]["model"] == fam and set(m["spec"]) <= {"model", "r"}
+                          and f"{lab} vs hinge" in res["comparisons"])
+            if not rows:
                 continue
-            for k in d["distance"]:
-                z = np.abs(d["distance"][k]) / np.maximum(d["error"][k], 1e-300)
-                ax.plot(d["r"], z, marker=markers.get(k, "o"), ls="-" if fam == "twin" else ":",
-                        color=_COLORS[fam], mfc=fill if fill else _COLORS[fam], ms=4, lw=0.8,
-                        label=f"{fam}: {k}")
-        ax.axhline(1.96, color="0.5", lw=0.8)
-        ax.set_xscale("log")
-        ax.set_yscale("symlog", linthresh=1.0)
-        ax.set_xlabel("pin radius r")
-        ax.set_ylabel("|model - hinge| / error bar")
-        ax.set_title(_case_title(res), fontsize=9)
-    axes[0, -1].legend(fontsize=5, ncol=2, loc="upper left")
+            r = np.array([x[0] for x in rows])
+            tests = [res["comparisons"][f"{lab} vs hinge"]["tests"] for _r, lab in rows]
+            w1 = [t["hist_cos_theta1"]["wasserstein"] for t in tests]
+            axes[0, j].loglog(r, w1, "o-" if fam == "twin" else "s:", color=_COLORS[fam], label=fam)
+            d = np.abs([t["lambda1"]["diff"] for t in tests])
+            e = np.array([t["lambda1"]["err"] for t in tests])
+            axes[1, j].errorbar(r, d, yerr=e, fmt="o-" if fam == "twin" else "s:", color=_COLORS[fam],
+                                capsize=2, label=fam)
+            if fam == "exact":
+                axes[1, j].plot(r, e, color="0.6", lw=0.8, label="error bar (exact)")
+                axes[0, j].loglog(r, w1[-1] * r / r[-1], "k:", lw=0.8, label="∝ r")
+        hc = np.asarray(res["models"]["hinge"]["orbit"]["cos_theta1"], float)
+        floor = float(sps.wasserstein_distance(hc[: hc.size // 2], hc[hc.size // 2:]))
+        axes[0, j].axhline(floor, color="0.6", lw=0.8, label="hinge: first vs second half")
+        axes[0, j].set_title(_case_title(res), fontsize=9)
+        axes[0, j].set_ylabel("W1(cos theta1 of model, of hinge)")
+        axes[1, j].set_xscale("log")
+        axes[1, j].set_ylabel("|lambda1 - lambda1(hinge)| (1/time)")
+        for ax in axes[:, j]:
+            ax.set_xlabel("pin radius r")
+            ax.legend(fontsize=6)
+            ax.xaxis.set_minor_formatter(NullFormatter())
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -279,9 +308,8 @@ def study_figures(raws: list[dict[str, Any]], folder: Path) -> list[Path]:
     out = []
     if any("trajectory" in r for r in raws):
         out.append(fig_trajectory(raws, folder / "compare_trajectory.png"))
-    conv = [r for r in raws if "convergence" in r]
-    if conv:
-        out.append(fig_convergence(conv[0], folder / "compare_convergence.png"))
+    if any("convergence" in r for r in raws):
+        out.append(fig_convergence(raws, folder / "compare_convergence.png"))
     if any("models" in r for r in raws):
         out.append(fig_histograms(raws, folder / "compare_histograms.png"))
         out.append(fig_spectra(raws, folder / "compare_spectra.png"))

@@ -13,7 +13,7 @@ import analysis
 from linkage.compare.common import DT_REDUCED, disk_part, make_model, start_state
 
 #: Bumped when the statistics or tests change (part of the cache key of the comparisons).
-STAT_VERSION = 2
+STAT_VERSION = 3
 #: Series longer than this are thinned (every k-th sample, the same k for both) before the block test.
 MAX_TEST_SAMPLES = 6000
 #: Significance level of every test and of the family-wise (Holm) verdict.
@@ -41,7 +41,7 @@ def ks_statistic(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.max(np.abs(fx - fy)))
 
 
-def block_length(x: np.ndarray, y: np.ndarray, *, factor: float = 3.0, min_blocks: int = 10) -> int:
+def block_length(x: np.ndarray, y: np.ndarray, *, factor: float = 10.0, min_blocks: int = 8) -> int:
     """Samples per block of :func:`block_permutation_test` for the series x, y (time-ordered, same step).
 
     ``factor`` times the larger integrated autocorrelation time (in samples), at least 1, at most
@@ -232,29 +232,50 @@ def angles_part(s: dict[str, Any], torque: str, mu: float, nu: float, x0: np.nda
             "lambda1_adjoint": res.lambda1_adjoint, "h": DT_REDUCED * every, "physical": bool(physical)}
 
 
-def n_batches(x: np.ndarray, *, most: int = 10, fewest: int = 4, span: float = 10.0) -> int:
-    """Batches for batch-means errors of the series x: each at least ``span`` autocorrelation times long.
+def blocked_estimate(x: np.ndarray, statistic=np.mean, *, counts=(32, 16, 8, 4)) -> list[float]:
+    """``[value, stderr]`` of ``statistic`` of the series x (m,), with a conservative batch-means error.
 
-    Between ``fewest`` and ``most`` (fewer batches give a noisier error bar, shorter ones a biased one).
+    The error is the largest batch-means standard error over the batch counts ``counts`` (those that
+    leave >= 2 samples per batch): the blocking analysis of Flyvbjerg and Petersen, where the error
+    grows with the batch length until the batches are longer than the correlations. Angle series
+    of 400 time units have correlations that a single batch count of 10 misses (their errors came
+    out 2x too small against independent repeats).
     """
-    tau = analysis.integrated_autocorrelation_time(np.asarray(x, float))
-    return int(min(most, max(fewest, len(x) // max(1, math.ceil(span * tau)))))
+    x = np.asarray(x, dtype=float).ravel()
+    errs = [analysis.batch_means(x, n, statistic).stderr for n in counts if x.size >= 2 * n]
+    if not errs:
+        raise ValueError(f"the series has {x.size} samples: too short for batch-means errors")
+    return [float(statistic(x)), float(max(errs))]
+
+
+def segment_error(segments: np.ndarray, stderr: np.ndarray) -> np.ndarray:
+    """Conservative standard errors (k,) of exponents from their per-segment estimates (nseg, k).
+
+    The larger of the run's own error (``stderr``) and the error from neighbouring segments merged
+    in pairs (nseg/2 longer segments).
+    """
+    S = np.asarray(segments, dtype=float)
+    out = np.asarray(stderr, dtype=float).copy()
+    if S.ndim == 2 and S.shape[0] >= 4:
+        m = S.shape[0] // 2
+        P = 0.5 * (S[: 2 * m : 2] + S[1 : 2 * m : 2])
+        out = np.maximum(out, P.std(axis=0, ddof=1) / math.sqrt(m))
+    return out
 
 
 def summarize(orbit: dict[str, Any], lyap: dict[str, Any], ang: dict[str, Any]) -> dict[str, Any]:
     """Each statistic of one model with its error bar: ``{name: [value, stderr]}`` plus angle statistics.
 
-    W: mean and standard deviation with batch-means errors (:func:`n_batches`); exponents: the
-    standard error over the Lyapunov run's segments; phi_mean: batch means of the angle series.
+    W: mean and standard deviation, phi_mean: mean angle, each with :func:`blocked_estimate` errors;
+    exponents: :func:`segment_error` of the Lyapunov run's segments.
     """
     out: dict[str, Any] = {}
-    W = analysis.series_statistics(orbit["W"], n_batches(orbit["W"]))
-    out["W_mean"] = [W["mean"], W["mean_err"]]
-    out["W_std"] = [W["std"], W["std_err"]]
+    out["W_mean"] = blocked_estimate(orbit["W"], np.mean)
+    out["W_std"] = blocked_estimate(orbit["W"], np.std)
+    err = segment_error(lyap["segments"], lyap["stderr"])
     for i in range(min(4, len(lyap["exponents"]))):
-        out[f"lambda{i + 1}"] = [float(lyap["exponents"][i]), float(lyap["stderr"][i])]
-    pm = analysis.batch_means(ang["phi"], n_batches(ang["phi"]))
-    out["phi_mean"] = [pm.value, pm.stderr]
+        out[f"lambda{i + 1}"] = [float(lyap["exponents"][i]), float(err[i])]
+    out["phi_mean"] = blocked_estimate(ang["phi"], np.mean)
     out["phi_min"] = float(ang["stats"]["phi_min"])
     out["phi_q01"] = float(ang["stats"]["phi_q01"])
     out["n_angles"] = int(ang["stats"]["n"])

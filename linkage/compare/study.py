@@ -73,15 +73,18 @@ PRESETS = {
                     exact_r=(0.1, 0.05), orbit_T_twin=300.0, orbit_T_reduced=1000.0, lyap_T_twin=120.0,
                     lyap_T_reduced=500.0, angles_T_twin=40.0, angles_T_reduced=200.0, transient=50.0,
                     spec_batch=300, nperseg=150, n_perm=499, taus=(0.01, 0.1, 1.0, 3.0), spring_taus=(10.0,),
-                    soft_orbit_T=100.0, soft_lyap_T=60.0, soft_angles_T=30.0),
-    # the study of docs/compare.md (about an hour of one core per parameter set)
+                    soft_orbit_T=150.0, soft_lyap_T=150.0, soft_angles_T=100.0),
+    # the study of docs/compare.md (about 20 minutes of one core per parameter set)
     "full": Preset("full", traj_T=300.0, traj_r=(0.2, 0.1, 0.05), conv_T=10.0, twin_r=(0.2, 0.1, 0.05),
-                   exact_r=(0.2, 0.1, 0.05, 0.025), orbit_T_twin=1500.0, orbit_T_reduced=5000.0,
-                   lyap_T_twin=400.0, lyap_T_reduced=2000.0, angles_T_twin=150.0, angles_T_reduced=400.0,
+                   exact_r=(0.2, 0.1, 0.05, 0.025), orbit_T_twin=1500.0, orbit_T_reduced=20000.0,
+                   lyap_T_twin=400.0, lyap_T_reduced=10000.0, angles_T_twin=150.0, angles_T_reduced=4000.0,
                    transient=50.0, spec_batch=1000, nperseg=500, n_perm=999,
-                   taus=(0.002, 0.01, 0.03, 0.1, 0.3, 1.0, 2.0, 3.0, 5.0), spring_taus=(3.0, 10.0, 30.0),
+                   taus=(0.002, 0.01, 0.03, 0.1, 0.3, 1.0, 2.0, 3.0, 5.0, 10.0),
+                   spring_taus=(3.0, 10.0, 30.0),
                    soft_orbit_T=300.0, soft_lyap_T=300.0, soft_angles_T=200.0),
 }
+#: Run lengths of the potential model in the softness sweep, relative to the twin's.
+POTENTIAL_LONGER = 5.0
 #: Seed of the common initial point and its transient on the hinge attractor.
 SEED = 0
 ATTRACTOR_TRANSIENT = 300.0
@@ -219,8 +222,10 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
             pts.append(part("softness", {"spec": s, **s_key}, lambda s=s: soft.softness_point(
                 s, torque, mu, nu, x_h, **s_set), f"softness solref=({tau:g}, {zeta:.3g})"))
         ps = spec("potential")
-        pot = part("softness", {"spec": ps, **s_key}, lambda: soft.softness_point(
-            ps, torque, mu, nu, x_h, **s_set), "softness: potential model")
+        # the potential model is a cheap 6-D ODE: 5 times longer runs (its smallest angles are rare)
+        p_set = {k: (v * POTENTIAL_LONGER if k.startswith("T_") else v) for k, v in s_set.items()}
+        pot = part("softness", {"spec": ps, **p_set, "version": soft.SOFT_VERSION},
+                   lambda: soft.softness_point(ps, torque, mu, nu, x_h, **p_set), "softness: potential model")
         res["softness"] = {"points": pts, "potential": pot, "answer": soft.softness_answer(pts, pot)}
     res["wall_s"] = time.perf_counter() - t_start
     return res
@@ -306,17 +311,20 @@ def verdicts(res: dict[str, Any]) -> dict[str, Any]:
     if "softness" in res:
         a = res["softness"]["answer"]
         d = a["damped"]
-        pot = "hyperbolic" if a["potential_hyperbolic"] else "not hyperbolic"
-        if a["breaks"]:
-            v["softness"] = (f"hyperbolicity breaks as the closure softens: smallest angle "
-                             f"{min(d['phi_min']):.3f} rad, first at solref tau = {a['tau_break']:g} "
-                             f"(potential model at this mu: {pot}, smallest angle "
-                             f"{a['potential_phi_min']:.3f} rad)")
+        pot = (f"potential model at this mu: {'hyperbolic' if a['potential_hyperbolic'] else 'not hyperbolic'}, "
+               f"smallest angle {a['potential_phi_min']:.3f} rad")
+        if not d["tau"]:
+            v["softness"] = "no point of the softness sweep finished"
         else:
-            v["softness"] = (f"hyperbolicity survives every softness of the sweep (tau up to "
-                             f"{max(d['tau']) if d['tau'] else float('nan'):g}; smallest angle "
-                             f"{min(d['phi_min']) if d['phi_min'] else float('nan'):.3f} rad; potential "
-                             f"model at this mu: {pot}, smallest angle {a['potential_phi_min']:.3f} rad)")
+            trend = (f"smallest angle {d['phi_min'][0]:.3f} rad at tau = {d['tau'][0]:g}, "
+                     f"{min(d['phi_min']):.3f} rad at tau = {d['tau'][int(np.argmin(d['phi_min']))]:g}; "
+                     f"leading exponent {d['lambda1'][0]:.3f} -> {d['lambda1'][-1]:.3f}")
+            if a["breaks"]:
+                v["softness"] = (f"hyperbolicity breaks as the closure softens (first angle below "
+                                 f"{soft.PHI_HYPERBOLIC:g} rad at solref tau = {a['tau_break']:g}): {trend} ({pot})")
+            else:
+                v["softness"] = (f"no angle below {soft.PHI_HYPERBOLIC:g} rad up to tau = {max(d['tau']):g}: "
+                                 f"{trend} ({pot})")
     return v
 
 
@@ -330,7 +338,7 @@ def run_comparison(torque: str = "self", mu: float = 0.06, nu: float = PAPER_NU,
     ----------
     torque : ``"energy"`` (law (15)) or ``"self"`` (law (18)). mu, nu : the law's gains.
     out_dir : folder for the figures ``compare_*.png`` and ``summary.md`` (``None``: no files).
-    quick : the ``"quick"`` preset (minutes on 2 cores) if True, else ``"full"`` (about an hour);
+    quick : the ``"quick"`` preset (about 5 minutes of one core) if True, else ``"full"`` (about 20);
         ``preset`` names one explicitly (``"smoke"``, ``"quick"``, ``"full"``) and wins.
     cache_dir : where finished parts are kept (default ``out_dir/cache`` when out_dir is given,
         else nothing is kept); a rerun with the same settings reads them back instead of computing.

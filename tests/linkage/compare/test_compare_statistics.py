@@ -102,3 +102,14 @@ def test_r_match_is_the_largest_r_below_which_everything_agrees():
     assert d["r_match"] is None  # the smallest r already differs
     assert d["r_match_by_test"] == {"W_std": 0.1, "lambda1": None}
     assert list(d["agree"]) == [False, True, True, False]
+
+
+def test_blocked_error_is_not_smaller_than_the_true_error_of_a_correlated_mean():
+    from linkage.compare.statistics import blocked_estimate, segment_error
+
+    phi, n = 0.95, 20000
+    true = math.sqrt(1.0 / (1 - phi * phi) * (1 + phi) / (1 - phi) / n)  # AR(1): var of the mean
+    ratios = [blocked_estimate(ar1(n, phi, np.random.default_rng(s)))[1] / true for s in range(6)]
+    assert 0.8 < np.median(ratios) < 1.6 and min(ratios) > 0.6
+    seg = np.array([[1.0], [1.2], [0.8], [1.1], [0.9], [1.0]])
+    assert segment_error(seg, np.array([0.01]))[0] > 0.01
