@@ -193,11 +193,35 @@ def fig_spectra(raws: list[dict[str, Any]], path: Path) -> Path:
     return path
 
 
+def _twin_orbit_length(res: dict[str, Any]) -> int:
+    """Number of cos theta1 samples in the twin's orbits (0 when the case has no twin)."""
+    ns = [len(m["orbit"]["cos_theta1"]) for m in res["models"].values()
+          if m["spec"]["model"] == "twin" and "orbit" in m]
+    return min(ns) if ns else 0
+
+
+def _chunk_floor(series: np.ndarray, n: int, max_chunks: int = 20) -> tuple[float, float, float] | None:
+    """(min, median, max) of W1 between each length-n chunk of series and the rest of it: the distance a
+    model run for n samples shows from the hinge by sampling alone. None when series holds < 2 chunks.
+    """
+    k = min(max_chunks, series.size // n)
+    if k < 2:
+        return None
+    d = []
+    for i in range(k):
+        chunk = series[i * n:(i + 1) * n]
+        rest = np.concatenate([series[: i * n], series[(i + 1) * n:]])
+        d.append(sps.wasserstein_distance(chunk, rest))
+    return float(np.min(d)), float(np.median(d)), float(np.max(d))
+
+
 def fig_rdependence(raws: list[dict[str, Any]], path: Path) -> Path:
     """Distance to the hinge model against r, twin (red) and exact (blue), one column per case.
 
     Top: Wasserstein distance W1 between the distributions of cos theta1 (grey: the distance between
-    the two halves of the hinge's own series, a noise floor). Bottom: |lambda1 - lambda1(hinge)| with
+    the two halves of the hinge's own series, a noise floor; red band and dashed line: range and
+    median of the distance of twin-length chunks of the hinge series from the rest, the twin's
+    sampling floor). Bottom: |lambda1 - lambda1(hinge)| with
     its error bar, and the error bar alone (grey) for scale. The dotted line is proportional to r.
     """
     plt = _plt()
@@ -226,6 +250,14 @@ def fig_rdependence(raws: list[dict[str, Any]], path: Path) -> Path:
         hc = np.asarray(res["models"]["hinge"]["orbit"]["cos_theta1"], float)
         floor = float(sps.wasserstein_distance(hc[: hc.size // 2], hc[hc.size // 2:]))
         axes[0, j].axhline(floor, color="0.6", lw=0.8, label="hinge: first vs second half")
+        n_twin = _twin_orbit_length(res)
+        if n_twin:
+            band = _chunk_floor(hc, n_twin)
+            if band is not None:
+                axes[0, j].axhspan(band[0], band[2], color=_COLORS["twin"], alpha=0.12, lw=0,
+                                   label="hinge chunks of the twin's length: range")
+                axes[0, j].axhline(band[1], color=_COLORS["twin"], lw=0.8, ls="--",
+                                   label="... median (twin's sampling floor)")
         axes[0, j].set_title(_case_title(res), fontsize=9)
         axes[0, j].set_ylabel("W1(cos theta1 of model, of hinge)")
         axes[1, j].set_xscale("log")
