@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from analysis.system import System, check_step, check_system
-from analysis.tangent import TangentMap, check_duration, check_interval, check_state
+from analysis.system import System, check_step, check_system, settle
+from analysis.tangent import TangentMap, check_duration, check_interval
 
 STAT_KEYS = ("phi_min", "phi_q001", "phi_q01", "phi_median", "phi_mean", "n")
 
@@ -163,12 +163,7 @@ def hyperbolicity_angles(
     t_start = time.perf_counter()
     rng = np.random.default_rng(seed)
 
-    x = check_state(system, x0, seed)
-    t = float(t0)
-    n_tr = round(transient / dt)
-    if n_tr:
-        x = np.asarray(system.advance(x, t, dt, n_tr), dtype=float)
-        t += n_tr * dt
+    x, t, _ = settle(system, x0, seed, t0, transient, dt)
     t_orbit = t
     total_work = K + (K - (Kf // C) * C)
     work = 0

@@ -21,12 +21,11 @@ import numba
 import numpy as np
 
 from analysis.angles import _plan, angle_statistics
-from analysis.system import System, check_system
+from analysis.system import System, check_system, settle
 from analysis.tangent import (
     TangentMap,
     check_duration,
     check_interval,
-    check_state,
     qr_positive,
     random_frame,
 )
@@ -175,12 +174,7 @@ def covariant_lyapunov_vectors(
     tau = dt * every
     t_start = time.perf_counter()
     rng = np.random.default_rng(seed)
-    x = check_state(system, x0, seed)
-    t = float(t0)
-    n_tr = round(transient / dt)
-    if n_tr:
-        x = np.asarray(system.advance(x, t, dt, n_tr), dtype=float)
-        t += n_tr * dt
+    x, t, _ = settle(system, x0, seed, t0, transient, dt)
     t_orbit = t
     total_work = K + (K - (Kf // C) * C)
     work = 0

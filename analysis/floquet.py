@@ -7,7 +7,6 @@ import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
-from scipy.optimize import brentq
 
 from analysis.system import System, check_system
 from analysis.tangent import TangentMap, check_duration, check_state
@@ -218,6 +217,8 @@ def stability_threshold(leading_exponent: Callable[[float], float], lo: float, h
     if not (np.sign(flo) * np.sign(fhi) < 0):
         raise ValueError(f"leading exponent has the same sign at lo={lo:g} ({flo:.3g}) and hi={hi:g} "
                          f"({fhi:.3g}); widen the bracket")
+    from scipy.optimize import brentq  # scipy is imported on use: `import analysis` stays fast
+
     return float(brentq(leading_exponent, lo, hi, xtol=xtol))
 
 

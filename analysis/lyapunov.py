@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from analysis.system import System, check_step, check_system
-from analysis.tangent import LyapunovStepper, check_duration, check_interval, check_state
+from analysis.system import System, check_step, check_system, settle
+from analysis.tangent import LyapunovStepper, check_duration, check_interval
 
 
 @dataclasses.dataclass
@@ -124,12 +124,7 @@ def lyapunov_spectrum(
         record_every = max(1, total // 200)
     t_start = time.perf_counter()
 
-    x = check_state(system, x0, seed)
-    t = float(t0)
-    n_tr = round(transient / dt)
-    if n_tr:
-        x = np.asarray(system.advance(x, t, dt, n_tr), dtype=float)
-        t += n_tr * dt
+    x, t, n_tr = settle(system, x0, seed, t0, transient, dt)
     st = LyapunovStepper(system, x, dt=dt, ortho_every=ortho_every, k=k, physical=physical, t0=t,
                          seed=seed)
     st.run(round(tangent_transient / tau))

@@ -8,7 +8,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from analysis.system import System, check_step, check_system
+from analysis.system import System, check_step, check_system, settle
 
 
 @dataclasses.dataclass
@@ -59,14 +59,7 @@ def sample_orbit(
     check_step(dt, every)
     if not (math.isfinite(T) and T >= 0) or not (math.isfinite(transient) and transient >= 0):
         raise ValueError(f"T and transient must be finite and >= 0, got T={T!r}, transient={transient!r}")
-    x = system.initial_state(seed) if x0 is None else np.array(x0, dtype=float)
-    if x.shape != (system.dim,) or not np.all(np.isfinite(x)):
-        raise ValueError(f"x0 must be a finite array of shape ({system.dim},), got {x!r}")
-    t = float(t0)
-    n_tr = round(transient / dt)
-    if n_tr:
-        x = system.advance(x, t, dt, n_tr)
-        t += n_tr * dt
+    x, t, n_tr = settle(system, x0, seed, t0, transient, dt)
     m = int(T / (dt * every) + 1e-9) + 1
     ts = np.empty(m)
     X = np.empty((m, system.dim))

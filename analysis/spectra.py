@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from scipy.signal import welch
 
 from analysis.orbit import Orbit, sample_orbit
 from analysis.system import System, check_system
@@ -53,6 +52,8 @@ def welch_spectrum(x: np.ndarray, dt: float, *, nperseg: int | None = None, key:
         nperseg = min(x.size, 4096)
     if not (isinstance(nperseg, (int, np.integer)) and 16 <= nperseg <= x.size):
         raise ValueError(f"nperseg must be an int in 16..{x.size} (the series length), got {nperseg!r}")
+    from scipy.signal import welch  # scipy is imported on use: `import analysis` stays fast
+
     f, P = welch(x, fs=1.0 / dt, window=window, nperseg=int(nperseg), detrend=detrend)
     return PowerSpectrum(f=f, P=P, key=key, fs=1.0 / dt, nperseg=int(nperseg))
 

@@ -104,3 +104,28 @@ def check_step(dt: float, nsteps: int) -> None:
         raise ValueError(f"dt must be a positive finite number, got {dt!r}")
     if not (isinstance(nsteps, (int, np.integer)) and nsteps >= 1):
         raise ValueError(f"nsteps must be a positive integer, got {nsteps!r}")
+
+
+def check_state(system: System, x0: np.ndarray | None, seed: int | None) -> np.ndarray:
+    """Return a float copy of ``x0`` (or ``system.initial_state(seed)``), checked to be finite, shape ``(n,)``."""
+    x = system.initial_state(seed) if x0 is None else np.array(x0, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if x.shape != (system.dim,) or not np.all(np.isfinite(x)):
+        raise ValueError(f"x0 must be a finite array of shape ({system.dim},), got {x!r}")
+    return x.copy()
+
+
+def settle(system: System, x0: np.ndarray | None, seed: int | None, t0: float, transient: float,
+           dt: float) -> tuple[np.ndarray, float, int]:
+    """The checked start state advanced through ``transient`` (time units) in steps of ``dt``.
+
+    Returns ``(x, t, n)``: the state (n,) after ``n = round(transient / dt)`` steps from ``t0``, and its
+    time ``t = t0 + n * dt``. ``x0`` None takes ``system.initial_state(seed)``.
+    """
+    x = check_state(system, x0, seed)
+    t = float(t0)
+    n_tr = round(transient / dt)
+    if n_tr:
+        x = np.asarray(system.advance(x, t, dt, n_tr), dtype=float)
+        t += n_tr * dt
+    return x, t, n_tr

@@ -7,16 +7,7 @@ import math
 import numba
 import numpy as np
 
-from analysis.system import System, check_step, check_system
-
-
-def check_state(system: System, x0: np.ndarray | None, seed: int | None) -> np.ndarray:
-    """Return a float copy of ``x0`` (or ``system.initial_state(seed)``), checked to be finite, shape ``(n,)``."""
-    x = system.initial_state(seed) if x0 is None else np.array(x0, dtype=float)
-    x = np.asarray(x, dtype=float)
-    if x.shape != (system.dim,) or not np.all(np.isfinite(x)):
-        raise ValueError(f"x0 must be a finite array of shape ({system.dim},), got {x!r}")
-    return x.copy()
+from analysis.system import System, check_state, check_step, check_system
 
 
 def check_interval(name: str, every: object) -> int:

@@ -17,9 +17,11 @@ from linkage.cli.common import (
     add_system_options,
     emit,
     make_system_from_args,
+    positive_int,
     progress_bar,
+    progress_callback,
 )
-from linkage.cli.lyapunov_cmd import positive_int, system_dt
+from linkage.cli.lyapunov_cmd import system_dt
 
 
 def register(p: argparse.ArgumentParser) -> None:
@@ -49,11 +51,7 @@ def run(args: argparse.Namespace) -> int:
     system = make_system_from_args(args)
     dt = system_dt(system, args.dt)
     bar = progress_bar(0, "angles", args, unit="interval")
-
-    def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.n = done
-        bar.refresh()
+    progress = progress_callback(bar)
 
     try:
         res = hyperbolicity_angles(system, dt=dt, T=args.T, every=args.every, transient=args.transient,

@@ -36,6 +36,17 @@ def finite_float(text: str) -> float:
     return v
 
 
+def positive_int(text: str) -> int:
+    """argparse type: an int >= 1."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
+    return v
+
+
 def add_system_options(p: argparse.ArgumentParser, *, default_system: str = "hinge",
                        systems: tuple[str, ...] = SYSTEMS) -> None:
     """Add ``--system``, ``--torque`` and the physical parameters to parser ``p``."""
@@ -121,6 +132,16 @@ def progress_bar(total: int, desc: str, args: argparse.Namespace | None = None, 
     disable = bool(getattr(args, "quiet", False)) if args is not None else False
     return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, disable=disable,
                 dynamic_ncols=True, leave=False)
+
+
+def progress_callback(bar):
+    """``progress(done, total)`` for the analysis tools' ``progress=`` argument, drawing on ``bar``."""
+    def progress(done: int, total: int) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    return progress
 
 
 class CLIError(Exception):

@@ -17,19 +17,10 @@ from linkage.cli.common import (
     add_system_options,
     emit,
     make_system_from_args,
+    positive_int,
     progress_bar,
+    progress_callback,
 )
-
-
-def positive_int(text: str) -> int:
-    """argparse type: an int >= 1."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
-    return v
 
 
 def system_dt(system: Any, dt: float | None) -> float:
@@ -69,11 +60,7 @@ def run(args: argparse.Namespace) -> int:
     system = make_system_from_args(args)
     dt = system_dt(system, args.dt)
     bar = progress_bar(0, "lyapunov", args, unit="interval")
-
-    def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.n = done
-        bar.refresh()
+    progress = progress_callback(bar)
 
     try:
         res = lyapunov_spectrum(system, dt=dt, T=args.T, k=args.k, transient=args.transient,

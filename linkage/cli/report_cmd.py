@@ -13,17 +13,7 @@ from __future__ import annotations
 
 import argparse
 
-from linkage.cli.common import emit
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
-    return v
+from linkage.cli.common import emit, positive_int
 
 
 def register(p: argparse.ArgumentParser) -> None:
@@ -44,7 +34,7 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--only", default=None, metavar="KEYS",
                    help=f"comma-separated sections to compute: {', '.join(k for k, _ in SECTIONS)}")
     p.add_argument("--fresh", action="store_true", help="recompute everything (ignore DIR/.cache and the stored sweep points)")
-    p.add_argument("--workers", type=_positive_int, default=None,
+    p.add_argument("--workers", type=positive_int, default=None,
                    help="worker processes of the local Dask cluster of the sweeps (default: one "
                         "in-process worker for --quick, one process per core for --full)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",

@@ -21,6 +21,7 @@ from linkage.cli.common import (
     emit,
     finite_float,
     jsonable,
+    positive_int,
     progress_bar,
     system_params,
 )
@@ -30,22 +31,12 @@ FORMAT = "triple-linkage-trajectory"
 FORMAT_VERSION = 1
 
 
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
-    return v
-
-
 def register(p: argparse.ArgumentParser) -> None:
     """Add the options of ``linkage simulate`` to parser ``p``."""
     add_system_options(p)
     add_run_options(p, dt=None, T=100.0, transient=0.0)
     g = p.add_argument_group("output")
-    g.add_argument("--every", type=_positive_int, default=1,
+    g.add_argument("--every", type=positive_int, default=1,
                    help="steps between recorded samples (default: 1)")
     g.add_argument("--out", type=Path, default=None, metavar="FILE",
                    help="save the trajectory: FILE.npz (numpy) or FILE.nc (netCDF4); format in "

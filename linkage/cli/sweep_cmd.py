@@ -15,18 +15,15 @@ import argparse
 import sys
 from typing import Any
 
-from linkage.cli.common import CLIError, add_run_options, add_system_options, emit, system_params
+from linkage.cli.common import (
+    CLIError,
+    add_run_options,
+    add_system_options,
+    emit,
+    positive_int,
+    system_params,
+)
 from linkage.sweep.spec import COMMON_SETTINGS, QUANTITIES, QUANTITY_SETTINGS, SWEEPABLE
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
-    return v
 
 
 def register(p: argparse.ArgumentParser) -> None:
@@ -47,9 +44,9 @@ def register(p: argparse.ArgumentParser) -> None:
     g.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of an existing Dask scheduler, e.g. tcp://HOST:8786 "
                         "(default: a local cluster on this machine's cores)")
-    g.add_argument("--workers", type=_positive_int, default=None,
+    g.add_argument("--workers", type=positive_int, default=None,
                    help="worker processes of the local cluster (default: the number of cores)")
-    g.add_argument("--batch", type=_positive_int, default=None, metavar="K",
+    g.add_argument("--batch", type=positive_int, default=None, metavar="K",
                    help="twin energy sweeps: step K twins per task together with mujoco.batch "
                         "(threads in C); the local cluster then has 1 worker by default")
     g.add_argument("--threads", type=int, default=None,
@@ -61,14 +58,14 @@ def register(p: argparse.ArgumentParser) -> None:
     g.add_argument("--factory", default="linkage.registry:make_system", metavar="MODULE:FUNCTION",
                    help="builds the system from (name, **params) (default: linkage.registry:make_system)")
     s = p.add_argument_group("quantity settings")
-    s.add_argument("--every", type=_positive_int, default=QUANTITY_SETTINGS["energy"]["every"],
+    s.add_argument("--every", type=positive_int, default=QUANTITY_SETTINGS["energy"]["every"],
                    help="energy: steps between samples of W (default: %(default)s)")
-    s.add_argument("--blocks", type=_positive_int, default=COMMON_SETTINGS["blocks"],
+    s.add_argument("--blocks", type=positive_int, default=COMMON_SETTINGS["blocks"],
                    help="blocks (segments) of T for the error bars (default: %(default)s)")
-    s.add_argument("--ortho-every", dest="ortho_every", type=_positive_int,
+    s.add_argument("--ortho-every", dest="ortho_every", type=positive_int,
                    default=QUANTITY_SETTINGS["lyapunov"]["ortho_every"],
                    help="lyapunov, angles: steps between QR re-orthonormalisations (default: %(default)s)")
-    s.add_argument("--bins", type=_positive_int, default=QUANTITY_SETTINGS["angles"]["bins"],
+    s.add_argument("--bins", type=positive_int, default=QUANTITY_SETTINGS["angles"]["bins"],
                    help="angles: histogram bins over [0, pi/2] (default: %(default)s)")
     add_run_options(p, dt=None, T=COMMON_SETTINGS["T"],
                     transient=COMMON_SETTINGS["transient"])

@@ -6,8 +6,6 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy import stats as sps
-from scipy.signal import welch
 
 import analysis
 from linkage.compare.common import DT_REDUCED, disk_part, make_model, start_state
@@ -27,6 +25,13 @@ SPECTRA = ("cos_theta1", "theta_dot1")
 
 
 # --------------------------------------------------------------------------- two-sample tests
+
+
+def _sps():
+    """scipy.stats, imported on first use (it costs ~0.5 s; the CLI builds its parser without it)."""
+    from scipy import stats
+
+    return stats
 
 
 def ks_statistic(x: np.ndarray, y: np.ndarray) -> float:
@@ -88,7 +93,7 @@ def block_permutation_test(x: np.ndarray, y: np.ndarray, *, block: int | None = 
         if ks_statistic(pool[idx[:nx]], pool[idx[nx:]]) >= obs - 1e-12:
             count += 1
     return {"ks": obs, "p_value": (1 + count) / (1 + int(n_perm)),
-            "wasserstein": float(sps.wasserstein_distance(x, y)), "block": int(block),
+            "wasserstein": float(_sps().wasserstein_distance(x, y)), "block": int(block),
             "n_blocks": [int(nx), int(ny)], "n_perm": int(n_perm)}
 
 
@@ -98,7 +103,7 @@ def z_test(a: float, ea: float, b: float, eb: float) -> dict[str, Any]:
     if not (math.isfinite(a) and math.isfinite(b)) or not (math.isfinite(s) and s > 0):
         return {"diff": a - b, "err": s, "z": None, "p_value": None}
     z = (a - b) / s
-    return {"diff": a - b, "err": s, "z": z, "p_value": float(2.0 * sps.norm.sf(abs(z)))}
+    return {"diff": a - b, "err": s, "z": z, "p_value": float(2.0 * _sps().norm.sf(abs(z)))}
 
 
 def holm(pvalues: dict[str, float | None], alpha: float = ALPHA) -> dict[str, Any]:
@@ -131,6 +136,8 @@ def batch_spectra(x: np.ndarray, h: float, *, batch: int, nperseg: int) -> tuple
         raise ValueError(f"{x.size} samples give {nb} batches of {batch} (need >= 2, and nperseg = "
                          f"{nperseg} <= batch): record longer or use a shorter nperseg")
     xb = x[: nb * batch].reshape(nb, batch)
+    from scipy.signal import welch
+
     f, P = welch(xb, fs=1.0 / h, window="hann", nperseg=nperseg, detrend="constant", axis=-1)
     return f, P
 
