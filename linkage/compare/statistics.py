@@ -11,7 +11,7 @@ import analysis
 from linkage.compare.common import DT_REDUCED, disk_part, make_model, start_state
 
 #: Bumped when the statistics or tests change (part of the cache key of the comparisons).
-STAT_VERSION = 3
+STAT_VERSION = 4
 #: Series longer than this are thinned (every k-th sample, the same k for both) before the block test.
 MAX_TEST_SAMPLES = 6000
 #: Significance level of every test and of the family-wise (Holm) verdict.
@@ -97,13 +97,28 @@ def block_permutation_test(x: np.ndarray, y: np.ndarray, *, block: int | None = 
             "n_blocks": [int(nx), int(ny)], "n_perm": int(n_perm)}
 
 
-def z_test(a: float, ea: float, b: float, eb: float) -> dict[str, Any]:
-    """z = (a - b) / sqrt(ea^2 + eb^2) of two estimates with standard errors; two-sided p-value."""
+def z_test(a: float, ea: float, b: float, eb: float, dof_a: float | None = None,
+           dof_b: float | None = None) -> dict[str, Any]:
+    """z = (a - b) / sqrt(ea^2 + eb^2) of two estimates with standard errors; two-sided p-value.
+
+    With the degrees of freedom of both error bars (``dof_a``, ``dof_b``: batches or segments - 1),
+    the p-value is Welch's: Student's t with the Welch-Satterthwaite degrees of freedom (``dof``),
+    which a z-test overstates when the error bars come from few batches: with 10 segments a z-test
+    rejects a true equality at "5 %" in 6.6 % of the runs and at "0.5 %" (the Holm threshold of 11
+    tests) in 1.2 %; with 5 merged segments in 8.6 % and 2.3 %. Without them, the normal distribution.
+    """
     s = math.hypot(ea, eb)
     if not (math.isfinite(a) and math.isfinite(b)) or not (math.isfinite(s) and s > 0):
         return {"diff": a - b, "err": s, "z": None, "p_value": None}
     z = (a - b) / s
-    return {"diff": a - b, "err": s, "z": z, "p_value": float(2.0 * _sps().norm.sf(abs(z)))}
+    if dof_a is None or dof_b is None:
+        return {"diff": a - b, "err": s, "z": z, "p_value": float(2.0 * _sps().norm.sf(abs(z)))}
+    if not (dof_a >= 1 and dof_b >= 1):
+        raise ValueError(f"degrees of freedom must be >= 1, got {dof_a!r} and {dof_b!r}")
+    va, vb = ea * ea, eb * eb
+    dof = (va + vb) ** 2 / (va * va / dof_a + vb * vb / dof_b)
+    return {"diff": a - b, "err": s, "z": z, "dof": float(dof),
+            "p_value": float(2.0 * _sps().t.sf(abs(z), dof))}
 
 
 def holm(pvalues: dict[str, float | None], alpha: float = ALPHA) -> dict[str, Any]:
@@ -240,34 +255,45 @@ def angles_part(s: dict[str, Any], torque: str, mu: float, nu: float, x0: np.nda
 
 
 def blocked_estimate(x: np.ndarray, statistic=np.mean, *, counts=(32, 16, 8, 4)) -> list[float]:
-    """``[value, stderr]`` of ``statistic`` of the series x (m,), with a conservative batch-means error.
+    """``[value, stderr, dof]`` of ``statistic`` of the series x (m,), with a conservative batch-means error.
 
     The error is the largest batch-means standard error over the batch counts ``counts`` (those that
     leave >= 2 samples per batch): the blocking analysis of Flyvbjerg and Petersen, where the error
     grows with the batch length until the batches are longer than the correlations. Angle series
     of 400 time units have correlations that a single batch count of 10 misses (their errors came
-    out 2x too small against independent repeats).
+    out 2x too small against independent repeats). ``dof``: the chosen batch count - 1.
     """
     x = np.asarray(x, dtype=float).ravel()
-    errs = [analysis.batch_means(x, n, statistic).stderr for n in counts if x.size >= 2 * n]
+    errs = [(analysis.batch_means(x, n, statistic).stderr, n) for n in counts if x.size >= 2 * n]
     if not errs:
         raise ValueError(f"the series has {x.size} samples: too short for batch-means errors")
-    return [float(statistic(x)), float(max(errs))]
+    err, n = max(errs, key=lambda e: e[0])
+    return [float(statistic(x)), float(err), float(n - 1)]
 
 
-def segment_error(segments: np.ndarray, stderr: np.ndarray) -> np.ndarray:
-    """Conservative standard errors (k,) of exponents from their per-segment estimates (nseg, k).
+def segment_estimates(segments: np.ndarray, stderr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Conservative standard errors (k,) of exponents from their per-segment estimates (nseg, k), and
+    their degrees of freedom (k,).
 
-    The larger of the run's own error (``stderr``) and the error from neighbouring segments merged
-    in pairs (nseg/2 longer segments).
+    The larger of the run's own error (``stderr``, nseg - 1 degrees of freedom) and the error from
+    neighbouring segments merged in pairs (nseg/2 longer segments, nseg/2 - 1 degrees of freedom).
     """
     S = np.asarray(segments, dtype=float)
     out = np.asarray(stderr, dtype=float).copy()
+    nseg = S.shape[0] if S.ndim == 2 else 0
+    dof = np.full(out.shape, float(max(nseg - 1, 1)))
     if S.ndim == 2 and S.shape[0] >= 4:
         m = S.shape[0] // 2
         P = 0.5 * (S[: 2 * m : 2] + S[1 : 2 * m : 2])
-        out = np.maximum(out, P.std(axis=0, ddof=1) / math.sqrt(m))
-    return out
+        merged = P.std(axis=0, ddof=1) / math.sqrt(m)
+        dof = np.where(merged > out, float(m - 1), dof)
+        out = np.maximum(out, merged)
+    return out, dof
+
+
+def segment_error(segments: np.ndarray, stderr: np.ndarray) -> np.ndarray:
+    """The errors (k,) of :func:`segment_estimates` alone."""
+    return segment_estimates(segments, stderr)[0]
 
 
 def summarize(orbit: dict[str, Any], lyap: dict[str, Any], ang: dict[str, Any]) -> dict[str, Any]:
@@ -279,9 +305,9 @@ def summarize(orbit: dict[str, Any], lyap: dict[str, Any], ang: dict[str, Any]) 
     out: dict[str, Any] = {}
     out["W_mean"] = blocked_estimate(orbit["W"], np.mean)
     out["W_std"] = blocked_estimate(orbit["W"], np.std)
-    err = segment_error(lyap["segments"], lyap["stderr"])
+    err, dof = segment_estimates(lyap["segments"], lyap["stderr"])
     for i in range(min(4, len(lyap["exponents"]))):
-        out[f"lambda{i + 1}"] = [float(lyap["exponents"][i]), float(err[i])]
+        out[f"lambda{i + 1}"] = [float(lyap["exponents"][i]), float(err[i]), float(dof[i])]
     out["phi_mean"] = blocked_estimate(ang["phi"], np.mean)
     out["phi_min"] = float(ang["stats"]["phi_min"])
     out["phi_q01"] = float(ang["stats"]["phi_q01"])
@@ -289,6 +315,11 @@ def summarize(orbit: dict[str, Any], lyap: dict[str, Any], ang: dict[str, Any]) 
     if "residual" in orbit:
         out["residual_max"] = float(np.max(orbit["residual"]))
     return out
+
+
+def _dofs(a: list[float], b: list[float]) -> tuple[float | None, float | None]:
+    """The degrees of freedom of two ``[value, stderr, dof]`` entries (None, None if either lacks one)."""
+    return (a[2], b[2]) if len(a) > 2 and len(b) > 2 else (None, None)
 
 
 def compare_models(a: dict[str, Any], b: dict[str, Any], *, spectrum_batch: int, nperseg: int,
@@ -304,7 +335,7 @@ def compare_models(a: dict[str, Any], b: dict[str, Any], *, spectrum_batch: int,
     tests: dict[str, Any] = {}
     for k in SCALARS:
         if k in sa and k in sb:
-            t = z_test(sa[k][0], sa[k][1], sb[k][0], sb[k][1])
+            t = z_test(*sa[k][:2], *sb[k][:2], *_dofs(sa[k], sb[k]))
             t["agree"] = None if t["p_value"] is None else bool(t["p_value"] > ALPHA)
             tests[k] = t
     for k in DISTRIBUTIONS:

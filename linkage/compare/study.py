@@ -316,9 +316,12 @@ def verdicts(res: dict[str, Any]) -> dict[str, Any]:
         if not d["tau"]:
             v["softness"] = "no point of the softness sweep finished"
         else:
-            trend = (f"smallest angle {d['phi_min'][0]:.3f} rad at tau = {d['tau'][0]:g}, "
-                     f"{min(d['phi_min']):.3f} rad at tau = {d['tau'][int(np.argmin(d['phi_min']))]:g}; "
-                     f"leading exponent {d['lambda1'][0]:.3f} -> {d['lambda1'][-1]:.3f}")
+            phi, tau = d["phi_min"], d["tau"]
+            trend = f"smallest angle {phi[0]:.3f} rad at tau = {tau[0]:g} -> {phi[-1]:.3f} rad at tau = {tau[-1]:g}"
+            k = int(np.argmin(phi))
+            if 0 < k < len(phi) - 1:
+                trend += f" (lowest {phi[k]:.3f} rad at tau = {tau[k]:g})"
+            trend += f"; leading exponent {d['lambda1'][0]:.3f} -> {d['lambda1'][-1]:.3f}"
             if a["breaks"]:
                 v["softness"] = (f"hyperbolicity breaks as the closure softens (first angle below "
                                  f"{soft.PHI_HYPERBOLIC:g} rad at solref tau = {a['tau_break']:g}): {trend} ({pot})")

@@ -38,3 +38,17 @@ def test_importing_analysis_loads_neither_mujoco_nor_linkage():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=ROOT)
     assert out.stdout.strip() == "", f"analysis imported {out.stdout.strip()}"
+
+
+def test_importing_analysis_and_building_the_cli_leave_scipy_submodules_for_later():
+    # scipy.signal/optimize/stats cost ~1 s at import: they load when a tool that needs them runs
+    code = (
+        "import sys, analysis\n"
+        "from linkage.cli.main import build_parser\n"
+        "build_parser()\n"
+        "heavy = ('scipy.signal', 'scipy.optimize', 'scipy.stats')\n"
+        "print(','.join(m for m in heavy if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=ROOT)
+    assert out.stdout.strip() == "", f"loaded at import: {out.stdout.strip()}"

@@ -34,3 +34,21 @@ def test_answer_breaks_only_when_a_softer_point_loses_the_angle():
     assert lose["damped"]["closure_exponent"] == pytest.approx([-100.0, -1.0, -1.0 / 3.0])
     failed = softness_answer([_pt(0.01, 1.0, 0.15), {"spec": {"solref": [5.0, 1.0]}, "failed": "apart"}], pot)
     assert failed["failed"] == [[5.0, 1.0]] and failed["damped"]["tau"] == [0.01]
+
+
+def test_verdict_line_names_the_stiffest_and_softest_points_and_an_interior_minimum():
+    from linkage.compare.study import verdicts
+
+    pot = _pt(1.0, 1.0, 0.18)
+    pot["residual_G_rms"] = 0.03
+    keep = verdicts({"softness": {"answer": softness_answer(
+        [_pt(0.01, 1.0, 0.133, 0.139), _pt(1.0, 1.0, 0.140), _pt(3.0, 1.0, 0.15, 0.134)], pot)}})["softness"]
+    assert keep.startswith(f"no angle below {PHI_HYPERBOLIC:g} rad up to tau = 3")
+    assert "0.133 rad at tau = 0.01 -> 0.150 rad at tau = 3" in keep and "lowest" not in keep
+    assert "leading exponent 0.139 -> 0.134" in keep and "potential model at this mu: hyperbolic" in keep
+    dip = verdicts({"softness": {"answer": softness_answer(
+        [_pt(0.01, 1.0, 0.133), _pt(1.0, 1.0, 0.1), _pt(3.0, 1.0, 0.15)], pot)}})["softness"]
+    assert "(lowest 0.100 rad at tau = 1)" in dip
+    lose = verdicts({"softness": {"answer": softness_answer(
+        [_pt(0.01, 1.0, 0.15), _pt(10.0, 1.0, 0.008)], pot)}})["softness"]
+    assert lose.startswith("hyperbolicity breaks as the closure softens") and "tau = 10" in lose

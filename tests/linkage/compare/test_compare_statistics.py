@@ -113,3 +113,36 @@ def test_blocked_error_is_not_smaller_than_the_true_error_of_a_correlated_mean()
     assert 0.8 < np.median(ratios) < 1.6 and min(ratios) > 0.6
     seg = np.array([[1.0], [1.2], [0.8], [1.1], [0.9], [1.0]])
     assert segment_error(seg, np.array([0.01]))[0] > 0.01
+
+
+def test_welch_t_holds_its_level_with_few_segments_where_the_z_test_does_not():
+    rng = np.random.default_rng(11)
+    n, runs = 10, 4000
+    pz, pt = [], []
+    for _ in range(runs):
+        a, b = rng.standard_normal(n), 3.0 * rng.standard_normal(n)   # equal means, unequal spreads
+        ea, eb = a.std(ddof=1) / math.sqrt(n), b.std(ddof=1) / math.sqrt(n)
+        pz.append(z_test(a.mean(), ea, b.mean(), eb)["p_value"])
+        pt.append(z_test(a.mean(), ea, b.mean(), eb, n - 1, n - 1)["p_value"])
+    pz, pt = np.array(pz), np.array(pt)
+    assert 0.035 < np.mean(pt < 0.05) < 0.065          # Welch: its nominal level
+    assert np.mean(pz < 0.05) > 0.065                  # z: too many false rejections
+    assert np.mean(pz < 0.005) > 2 * np.mean(pt < 0.005)
+    t = z_test(1.0, 0.3, 0.0, 0.4, 9, 9)
+    assert t["dof"] == pytest.approx((0.09 + 0.16) ** 2 / (0.09 ** 2 / 9 + 0.16 ** 2 / 9))
+    assert t["p_value"] == pytest.approx(2 * sps.t.sf(2.0, t["dof"]))
+    with pytest.raises(ValueError, match="degrees of freedom"):
+        z_test(1.0, 0.3, 0.0, 0.4, 0, 9)
+
+
+def test_estimates_carry_their_degrees_of_freedom():
+    from linkage.compare.statistics import blocked_estimate, segment_estimates
+
+    v, e, dof = blocked_estimate(np.random.default_rng(1).standard_normal(4000))
+    assert abs(v) < 0.1
+    assert dof in (31.0, 15.0, 7.0, 3.0) and e > 0
+    steady = np.array([[1.0], [1.01], [0.99], [1.0], [1.01], [0.99], [1.0], [1.01]])
+    err, d = segment_estimates(steady, np.array([0.5]))            # own error larger: nseg - 1
+    assert err[0] == 0.5 and d[0] == 7.0
+    err, d = segment_estimates(steady, np.array([1e-6]))           # merged pairs larger: nseg/2 - 1
+    assert err[0] > 1e-6 and d[0] == 3.0
