@@ -5,18 +5,22 @@ from __future__ import annotations
 from typing import Any
 
 from linkage.twin.builder import MODEL_XML, SCENE_XML, TwinParams, build_model, build_spec, to_xml
+from linkage.twin.closure import ClosureModes, closure_modes, steady_residual
 from linkage.twin.system import TwinFullSystem, TwinInstabilityError, TwinSystem
 
 __all__ = [
     "MODEL_XML",
     "SCENE_XML",
+    "ClosureModes",
     "TwinFullSystem",
     "TwinInstabilityError",
     "TwinParams",
     "TwinSystem",
     "build_model",
     "build_spec",
+    "closure_modes",
     "make_twin",
+    "steady_residual",
     "to_xml",
 ]
 
@@ -25,7 +29,7 @@ _PARAM_KEYS = {
     "torque": "torque", "mu": "mu", "nu": "nu", "r": "r", "R": "R", "rod_mass": "rod_mass",
     "dt": "timestep", "integrator": "integrator", "solref": "solref", "solimp": "solimp",
     "disk_inertia": "disk_inertia", "rod_radius": "rod_radius", "tolerance": "tolerance",
-    "iterations": "iterations",
+    "iterations": "iterations", "regularizer": "regularizer",
 }
 #: System options (not model parameters).
 _OPTIONS = ("W", "full_state", "input_tol", "rate_tol", "fd_eps", "gap_tol", "cache_size", "ledger_size")
@@ -39,7 +43,8 @@ def make_twin(**params: Any) -> TwinSystem | TwinFullSystem:
     torque ``"none"``), ``r`` (pin radius, default 0.1 as for ``exact``), ``R`` (rod length, 1),
     ``rod_mass`` (0.01), ``W`` (initial kinetic energy, torque ``"none"`` only, default 0.3).
     Twin keywords: ``dt`` (engine timestep, 1e-3), ``integrator`` (``"RK4"``), ``solref``,
-    ``solimp``, ``disk_inertia`` (1), ``rod_radius``, ``tolerance``, ``iterations`` (solver);
+    ``solimp``, ``disk_inertia`` (1), ``rod_radius``, ``tolerance``, ``iterations`` (solver),
+    ``regularizer`` (``"mujoco"``, or ``"calibrated"``: see :mod:`linkage.twin.closure`);
     options ``full_state`` (True: the 12-D engine state, :class:`TwinFullSystem`), ``input_tol``,
     ``rate_tol``, ``fd_eps``, ``gap_tol`` (largest closure residual / R accepted, default 1e-4), ``cache_size``,
     ``ledger_size``. Keywords given as ``None`` are ignored; unknown ones

@@ -72,6 +72,10 @@ class TwinParams:
     solimp : (dmin, dmax, width, midpoint, power) of the loop-closure constraints.
     tolerance, iterations : Newton solver settings. torque : ``"none"``, ``"energy"`` (15), ``"self"`` (18).
     mu, nu : the law's gain and saturation (``None`` = the paper's value for the law).
+    regularizer : ``"mujoco"`` (MuJoCo's diagonal approximation: the closure mode that moves the
+    disks gets an effective impedance well below solimp's, see :mod:`linkage.twin.closure`) or
+    ``"calibrated"`` (every closure mode at least at solimp's impedance; applied to the compiled
+    model, so the MJCF file is the same).
     """
 
     r: float = 0.1
@@ -88,6 +92,7 @@ class TwinParams:
     torque: str = "self"
     mu: float | None = None
     nu: float | None = None
+    regularizer: str = "mujoco"
 
     def __post_init__(self) -> None:
         r, R = geometry.check_lengths(self.r, self.R)
@@ -132,6 +137,9 @@ class TwinParams:
             raise ValueError(f"solimp must be (dmin, dmax, width, midpoint, power) with 0 < dmin, dmax <= "
                              f"{MAX_IMP} and width > 0, got {self.solimp!r}")
         object.__setattr__(self, "solimp", solimp)
+        if self.regularizer not in ("mujoco", "calibrated"):
+            raise ValueError(f"regularizer must be 'mujoco' (MuJoCo's own) or 'calibrated' (every closure "
+                             f"mode at solimp's impedance), got {self.regularizer!r}")
 
     def replace(self, **changes: Any) -> TwinParams:
         """A copy with ``changes`` applied (``solref`` re-derived from the timestep unless given)."""
@@ -281,8 +289,14 @@ def build_spec(p: TwinParams | None = None) -> mujoco.MjSpec:
 
 
 def build_model(p: TwinParams | None = None) -> mujoco.MjModel:
-    """The compiled :class:`mujoco.MjModel` of :func:`build_spec`."""
-    return build_spec(p).compile()
+    """The compiled :class:`mujoco.MjModel` of :func:`build_spec` (regulariser calibrated if ``p`` asks)."""
+    p = TwinParams() if p is None else p
+    m = build_spec(p).compile()
+    if p.regularizer == "calibrated":
+        from linkage.twin.closure import calibrate_regularizer
+
+        calibrate_regularizer(m, m.key(KEYFRAME).qpos.copy())
+    return m
 
 
 def to_xml(p: TwinParams | None = None) -> str:
