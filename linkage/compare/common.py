@@ -13,7 +13,7 @@ from linkage import geometry
 #: (the r -> 0 limit on the Schwarz surface) and the potential model (21) (a soft coupling).
 MODELS = ("twin", "exact", "hinge", "potential")
 #: Options of a twin specification passed on to ``make_twin`` (besides r).
-TWIN_OPTIONS = ("rod_mass", "dt", "solref", "solimp", "gap_tol", "full_state")
+TWIN_OPTIONS = ("rod_mass", "dt", "solref", "solimp", "gap_tol", "full_state", "regularizer")
 #: The paper's parameter sets of the statistics (Figs. 4-10): (torque, mu) at nu = 1.5.
 PAPER_CASES = (("energy", 0.12), ("energy", 0.75), ("self", 0.06), ("self", 0.39))
 PAPER_NU = 1.5

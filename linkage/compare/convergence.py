@@ -14,9 +14,10 @@ from linkage.compare.trajectory import sample_states
 #: The studies: the swept parameter, its values (coarse to fine), what stays fixed, what the runs
 #: are compared with, and the order expected from the mechanics and the integrator.
 #:
-#: - ``solref``: loop-closure time constant tau of the twin. MuJoCo's constraint acceleration omits
-#:   the velocity-product term J_dot q_dot, so the closure residual obeys
-#:   r'' + (2/tau) r' + r / tau^2 = O(centripetal acceleration): residual and error O(tau^2).
+#: - ``solref``: loop-closure time constant tau of the twin. MuJoCo's regulariser gives the closure
+#:   mode that moves the disks an effective impedance d_eff ~ 0.5-0.77 (linkage.twin.closure), so the
+#:   rods' unconstrained acceleration leaks into it and the residual settles at
+#:   r* = K^-1 E^-1 (I - E) a_u with K = 1/tau^2: residual and error O(tau^2).
 #: - ``rod_mass``: the rods' kinetic energy O(m r^2 omega^2) is what the massless-rod exact model
 #:   leaves out: error O(m).
 #: - ``timestep``: engine step at a fixed solref: RK4 converges to the twin's own soft-constraint
@@ -80,9 +81,9 @@ def convergence_study(name: str, torque: str, mu: float, nu: float, x_hinge: np.
     The error of a run is the largest distance in (theta, theta_dot) to its reference over the
     samples in the second half of the horizon, T/2 <= t <= T (``error_sup``: over all of it). The
     late window leaves out the twin's start-up transient: a lifted state carries no closure
-    stretch, and since MuJoCo's constraint acceleration omits J_dot q_dot, the centripetal part of
-    the closure force is missing until the stretch has built up (time ~ tau): a velocity kick of
-    O(tau |J_dot q_dot|) that decays with the closure, against the lasting O(tau^2) deviation.
+    stretch, while the slow closure mode's steady stretch is r* = O(tau^2) (linkage.twin.closure);
+    the mode rings down from it at the rate d_eff / tau, a velocity kick of O(tau) that decays with
+    the closure, against the lasting O(tau^2) deviation.
     Returns ``values``, ``error`` (k,), ``error_sup`` (k,), ``successive`` (k-1,) (largest late
     distance between neighbouring runs), the fits :func:`observed_order` of ``error`` (``fit``; for
     ``timestep_tied`` of ``successive``, the error levelling off at the rod-mass term) and the

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from scipy import stats as sps
 
+from linkage.compare import softness as soft
 from linkage.compare import statistics as stat
 
 _COLORS = {"hinge": "k", "exact": "tab:blue", "twin": "tab:red", "potential": "tab:green"}
@@ -276,7 +277,8 @@ def fig_softness(raws: list[dict[str, Any]], path: Path) -> Path:
     """Softness sweeps: closure residual, leading exponents and smallest angle against tau, next to the potential model.
 
     Circles: solref (tau, 1) (critically damped closure); triangles: solref (tau, 1/tau) (closure of
-    natural frequency 1, weakly damped). Green: the potential model (21) at the same mu.
+    natural frequency 1, weakly damped), both with MuJoCo's regulariser; blue squares: solref
+    (tau, 1) with the calibrated regulariser. Green: the potential model (21) at the same mu.
     """
     plt = _plt()
     raws = [r for r in raws if "softness" in r]
@@ -285,28 +287,31 @@ def fig_softness(raws: list[dict[str, Any]], path: Path) -> Path:
         sf = res["softness"]
         pot = sf["potential"]
         ok = [p for p in sf["points"] if "failed" not in p]
-        series = [("damped", "o", [p for p in ok if p["spec"]["solref"][1] == 1.0]),
-                  ("spring", "^", [p for p in ok if p["spec"]["solref"][1] != 1.0])]
-        for name, mk, pts in series:
+        labels = {"damped": "solref (tau, 1)", "spring": "solref (tau, 1/tau)",
+                  "calibrated": "solref (tau, 1), calibrated R"}
+        marks = {"damped": "o", "spring": "^", "calibrated": "s"}
+        styles = {"damped": "-", "spring": ":", "calibrated": "-."}
+        colors = {"damped": ("tab:red", "tab:orange"), "spring": ("tab:red", "tab:orange"),
+                  "calibrated": ("tab:blue", "tab:cyan")}
+        for name in ("damped", "spring", "calibrated"):
+            pts = [p for p in ok if soft.series_of(p["spec"]) == name]
             if not pts:
                 continue
+            mk, lab, c1, c2 = marks[name], labels[name], *colors[name]
             pts = sorted(pts, key=lambda p: p["spec"]["solref"][0])
             tau = np.array([p["spec"]["solref"][0] for p in pts])
-            lab = "solref (tau, 1)" if name == "damped" else "solref (tau, 1/tau)"
-            axes[i, 0].loglog(tau, [p["residual_G_rms"] for p in pts], marker=mk, ls="-", color="tab:red",
+            axes[i, 0].loglog(tau, [p["residual_G_rms"] for p in pts], marker=mk, ls="-", color=c1,
                               label=f"twin {lab}: rms 3|F|/r")
-            axes[i, 0].loglog(tau, [p["gap_max"] for p in pts], marker=mk, ls="--", color="tab:orange",
+            axes[i, 0].loglog(tau, [p["gap_max"] for p in pts], marker=mk, ls="--", color=c2,
                               label=f"twin {lab}: max gap / R")
             E = np.array([p["exponents"][:6] for p in pts])
             S = np.array([p["stderr"][:6] for p in pts])
             for k in range(E.shape[1]):
                 axes[i, 1].errorbar(tau, E[:, k], yerr=S[:, k], marker=mk, ms=3, lw=0.8, capsize=2,
-                                    ls="-" if name == "damped" else ":",
-                                    color="tab:red" if k < 4 else "tab:orange",
+                                    ls=styles[name], color=c1 if k < 4 else c2,
                                     label=f"twin {lab}" if k == 0 else None)
             axes[i, 2].semilogx(tau, np.degrees([p["angle_stats"]["phi_min"] for p in pts]), marker=mk,
-                                ls="-" if name == "damped" else ":", color="tab:red",
-                                label=f"twin {lab}: smallest angle")
+                                ls=styles[name], color=c1, label=f"twin {lab}: smallest angle")
         axes[i, 0].axhline(pot["residual_G_rms"], color="tab:green", label="potential (21): rms |G|")
         for k, lam in enumerate(pot["exponents"]):
             axes[i, 1].axhline(lam, color="tab:green", lw=0.6, ls="--", label="potential (21)" if k == 0 else None)

@@ -23,14 +23,38 @@ def timestep_for(tau: float) -> float:
     return max(ok) if ok else TIMESTEPS[0]
 
 
-def soft_spec(tau: float, dampratio: float = 1.0) -> dict[str, Any]:
+def soft_spec(tau: float, dampratio: float = 1.0, regularizer: str = "mujoco") -> dict[str, Any]:
     """The twin of the sweep at solref = (tau, dampratio): full 12-D engine state (soft closure modes included).
 
-    MuJoCo's closure residual then obeys r'' + (2/tau) r' + r / (tau dampratio)^2 = (forcing): it
-    decays at the rate 1/tau and, for dampratio < 1, oscillates at about 1 / (tau dampratio).
+    With MuJoCo's regulariser (``"mujoco"``) the closure mode that moves the disks has an effective
+    impedance d_eff ~ 0.7 (:mod:`linkage.twin.closure`): it decays at d_eff / tau, rings, and the
+    mechanism's unconstrained acceleration leaks into it, so the residual grows ~ tau^2. With
+    ``"calibrated"`` every mode has solimp's impedance (0.9999): the residual obeys
+    r'' + (2/tau) r' + r / (tau dampratio)^2 = 1e-4 (forcing) and stays small at any tau.
     """
-    return spec("twin", r=R_SOFT, solref=(float(tau), float(dampratio)), dt=timestep_for(tau), gap_tol=0.9,
-                full_state=True)
+    s = spec("twin", r=R_SOFT, solref=(float(tau), float(dampratio)), dt=timestep_for(tau), gap_tol=0.9,
+             full_state=True)
+    if regularizer != "mujoco":
+        s["regularizer"] = regularizer   # absent for MuJoCo's own: the cache keys of the first sweeps stay
+    return s
+
+
+def series_of(s: dict[str, Any]) -> str:
+    """The sweep a twin specification belongs to: ``damped`` (tau, 1), ``spring`` (tau, 1/tau) or ``calibrated``."""
+    if s.get("regularizer", "mujoco") == "calibrated":
+        return "calibrated"
+    return "damped" if s["solref"][1] == 1.0 else "spring"
+
+
+def slow_mode(s: dict[str, Any], torque: str, mu: float, nu: float, x_hinge: np.ndarray) -> dict[str, Any]:
+    """Effective impedance and rate (1/time) of the slowest closure mode of twin ``s`` at the common point."""
+    from linkage.twin import closure_modes
+
+    system = make_model(s, torque, mu, nu)
+    modes = closure_modes(system, system.lift(place_state(x_hinge, s["r"])))
+    rate = modes.slowest_rate
+    return {"impedance": float(modes.impedance[0]), "nominal_impedance": modes.nominal_impedance,
+            "rate": [rate.real, rate.imag]}
 
 
 def softness_point(s: dict[str, Any], torque: str, mu: float, nu: float, x_hinge: np.ndarray, *,
@@ -98,8 +122,10 @@ def softness_answer(points: list[dict[str, Any]], potential: dict[str, Any]) -> 
     """The answer of the sweep: does the smallest angle fall towards zero as the closure softens?
 
     ``points`` are :func:`softness_point` results of twins with solref (tau, 1) (the ``damped``
-    series, stiff to soft) and (tau, 1/tau) (the ``spring`` series: undamped-like closure of
-    natural frequency 1, the potential model's scale). A point is hyperbolic if its smallest
+    series, stiff to soft), (tau, 1/tau) (the ``spring`` series: undamped-like closure of
+    natural frequency 1, the potential model's scale), both with MuJoCo's regulariser, and
+    (tau, 1) with the calibrated one (the ``calibrated`` series; ``breaks_calibrated``,
+    ``tau_break_calibrated``). A point is hyperbolic if its smallest
     angle exceeds :data:`PHI_HYPERBOLIC` and its leading exponent is positive. ``breaks``: the
     stiffest damped point is hyperbolic and some softer one is not; ``tau_break``: the smallest
     such tau. Points whose loops came apart (``failed``) are listed in ``failed`` and left out.
@@ -107,8 +133,8 @@ def softness_answer(points: list[dict[str, Any]], potential: dict[str, Any]) -> 
     failed = [list(p["spec"]["solref"]) for p in points if "failed" in p]
     ok = [p for p in points if "failed" not in p]
     series = {}
-    for name, sel in (("damped", lambda z: z == 1.0), ("spring", lambda z: z != 1.0)):
-        pts = sorted((p for p in ok if sel(p["spec"]["solref"][1])), key=lambda p: p["spec"]["solref"][0])
+    for name in ("damped", "spring", "calibrated"):
+        pts = sorted((p for p in ok if series_of(p["spec"]) == name), key=lambda p: p["spec"]["solref"][0])
         series[name] = {
             "tau": [p["spec"]["solref"][0] for p in pts], "dampratio": [p["spec"]["solref"][1] for p in pts],
             "phi_min": [p["angle_stats"]["phi_min"] for p in pts],
@@ -117,10 +143,15 @@ def softness_answer(points: list[dict[str, Any]], potential: dict[str, Any]) -> 
             "closure_exponent": [float(p["exponents"][4]) for p in pts],
             "residual_G_rms": [p["residual_G_rms"] for p in pts],
             "hyperbolic": [_is_hyperbolic(p) for p in pts],
+            "impedance": [p.get("slow_mode", {}).get("impedance") for p in pts],
         }
-    d = series["damped"]
-    breaks = bool(d["hyperbolic"] and d["hyperbolic"][0] and not all(d["hyperbolic"]))
-    tau_break = next((t for t, h in zip(d["tau"], d["hyperbolic"]) if not h), None) if breaks else None
+
+    def _breaks(d):
+        b = bool(d["hyperbolic"] and d["hyperbolic"][0] and not all(d["hyperbolic"]))
+        return b, (next((t for t, h in zip(d["tau"], d["hyperbolic"]) if not h), None) if b else None)
+
+    breaks, tau_break = _breaks(series["damped"])
+    breaks_cal, tau_break_cal = _breaks(series["calibrated"])
     return {
         **series,
         "potential_phi_min": float(potential["angle_stats"]["phi_min"]),
@@ -128,4 +159,5 @@ def softness_answer(points: list[dict[str, Any]], potential: dict[str, Any]) -> 
         "potential_hyperbolic": _is_hyperbolic(potential),
         "potential_residual_G_rms": float(potential["residual_G_rms"]),
         "breaks": breaks, "tau_break": tau_break, "failed": failed,
+        "breaks_calibrated": breaks_cal, "tau_break_calibrated": tau_break_cal,
     }

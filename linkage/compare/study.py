@@ -32,7 +32,9 @@ class Preset:
     samples per spectrum batch and per Welch segment (sampling step 0.2). n_perm : permutations of
     the tests. taus : solref time constants of the softness sweep at dampratio 1 (critically damped
     closure); spring_taus : time constants of the second sweep at dampratio 1/tau (closure of
-    natural frequency 1, weakly damped); soft_* : their run lengths.
+    natural frequency 1, weakly damped); calibrated_taus : time constants of the third sweep, at
+    dampratio 1 with the calibrated regulariser (every closure mode at solimp's impedance);
+    soft_* : their run lengths.
     """
 
     name: str
@@ -56,6 +58,7 @@ class Preset:
     soft_orbit_T: float
     soft_lyap_T: float
     soft_angles_T: float
+    calibrated_taus: tuple[float, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         """The preset as a JSON-serialisable dict."""
@@ -73,7 +76,7 @@ PRESETS = {
                     exact_r=(0.1, 0.05), orbit_T_twin=300.0, orbit_T_reduced=1000.0, lyap_T_twin=120.0,
                     lyap_T_reduced=500.0, angles_T_twin=40.0, angles_T_reduced=200.0, transient=50.0,
                     spec_batch=300, nperseg=150, n_perm=499, taus=(0.01, 0.1, 1.0, 3.0), spring_taus=(10.0,),
-                    soft_orbit_T=150.0, soft_lyap_T=150.0, soft_angles_T=100.0),
+                    soft_orbit_T=150.0, soft_lyap_T=150.0, soft_angles_T=100.0, calibrated_taus=(1.0, 3.0)),
     # the study of docs/compare.md (about 20 minutes of one core per parameter set)
     "full": Preset("full", traj_T=300.0, traj_r=(0.2, 0.1, 0.05), conv_T=10.0, twin_r=(0.2, 0.1, 0.05),
                    exact_r=(0.2, 0.1, 0.05, 0.025), orbit_T_twin=1500.0, orbit_T_reduced=20000.0,
@@ -81,7 +84,8 @@ PRESETS = {
                    transient=50.0, spec_batch=1000, nperseg=500, n_perm=999,
                    taus=(0.002, 0.01, 0.03, 0.1, 0.3, 1.0, 2.0, 3.0, 5.0, 10.0),
                    spring_taus=(3.0, 10.0, 30.0),
-                   soft_orbit_T=300.0, soft_lyap_T=300.0, soft_angles_T=200.0),
+                   soft_orbit_T=300.0, soft_lyap_T=300.0, soft_angles_T=200.0,
+                   calibrated_taus=(0.1, 0.3, 1.0, 2.0, 3.0, 5.0, 10.0)),
 }
 #: Run lengths of the potential model in the softness sweep, relative to the twin's.
 POTENTIAL_LONGER = 5.0
@@ -221,6 +225,12 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
             s = soft.soft_spec(tau, zeta)
             pts.append(part("softness", {"spec": s, **s_key}, lambda s=s: soft.softness_point(
                 s, torque, mu, nu, x_h, **s_set), f"softness solref=({tau:g}, {zeta:.3g})"))
+        for tau in p.calibrated_taus:
+            s = soft.soft_spec(tau, 1.0, "calibrated")
+            pts.append(part("softness", {"spec": s, **s_key}, lambda s=s: soft.softness_point(
+                s, torque, mu, nu, x_h, **s_set), f"softness solref=({tau:g}, 1), calibrated"))
+        pts = [pt if "failed" in pt else {**pt, "slow_mode": soft.slow_mode(pt["spec"], torque, mu, nu, x_h)}
+               for pt in pts]
         ps = spec("potential")
         # the potential model is a cheap 6-D ODE: 5 times longer runs (its smallest angles are rare)
         p_set = {k: (v * POTENTIAL_LONGER if k.startswith("T_") else v) for k, v in s_set.items()}
@@ -278,14 +288,15 @@ def compact(res: dict[str, Any]) -> dict[str, Any]:
         out["softness"] = {
             "answer": sf["answer"],
             "points": [{"tau": pt["spec"]["solref"][0], "dampratio": pt["spec"]["solref"][1],
+                        "series": soft.series_of(pt["spec"]), "slow_mode": pt.get("slow_mode"),
                         "timestep": pt["spec"]["dt"],
                         "residual_G_rms": pt["residual_G_rms"], "gap_max": pt["gap_max"],
                         "exponents": pt["exponents"][:5], "stderr": pt["stderr"][:5],
                         "constraint_exponent": float(pt["exponents"][4]),
                         "phi_min": pt["angle_stats"]["phi_min"], "phi_q01": pt["angle_stats"]["phi_q01"]}
                        for pt in sf["points"] if "failed" not in pt],
-            "failed": [{"solref": pt["spec"]["solref"], "error": pt["failed"]} for pt in sf["points"]
-                       if "failed" in pt],
+            "failed": [{"solref": pt["spec"]["solref"], "series": soft.series_of(pt["spec"]),
+                        "error": pt["failed"]} for pt in sf["points"] if "failed" in pt],
             "potential": {"residual_G_rms": sf["potential"]["residual_G_rms"],
                           "exponents": sf["potential"]["exponents"],
                           "stderr": sf["potential"]["stderr"],
@@ -328,6 +339,19 @@ def verdicts(res: dict[str, Any]) -> dict[str, Any]:
             else:
                 v["softness"] = (f"no angle below {soft.PHI_HYPERBOLIC:g} rad up to tau = {max(d['tau']):g}: "
                                  f"{trend} ({pot})")
+            c = a.get("calibrated", {"tau": []})
+            if c["tau"]:
+                imp = [x for x in d.get("impedance", []) if x is not None]
+                leak = f" (MuJoCo's regulariser: slowest closure mode at impedance {min(imp):.2f})" if imp else ""
+                if a["breaks_calibrated"]:
+                    v["softness_calibrated"] = (
+                        f"with the calibrated regulariser too: first angle below {soft.PHI_HYPERBOLIC:g} rad "
+                        f"at tau = {a['tau_break_calibrated']:g}{leak}")
+                else:
+                    v["softness_calibrated"] = (
+                        f"with the calibrated regulariser hyperbolicity survives up to tau = {max(c['tau']):g}: "
+                        f"smallest angle >= {min(c['phi_min']):.3f} rad, rms closure residual <= "
+                        f"{max(c['residual_G_rms']):.2g} (G units){leak}")
     return v
 
 

@@ -88,20 +88,25 @@ def comparisons_section(out: dict[str, Any]) -> list[str]:
 def softness_section(out: dict[str, Any]) -> list[str]:
     """Lines: the softness sweep table (both series) and the potential model beside it."""
     sf = out["softness"]
-    lines = ["| solref (τ, ζ) | timestep | rms 3\\|F\\|/r | max gap / R | λ1 | λ2 | λ3 | λ4 | λ5 (closure) | "
-             "φ_min | φ 1 % |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for p in sorted(sf["points"], key=lambda p: (p["dampratio"] != 1.0, p["tau"])):
+    lines = ["| solref (τ, ζ) | regulariser (slowest mode's impedance) | timestep | rms 3\\|F\\|/r | max gap / R | "
+             "λ1 | λ2 | λ3 | λ4 | λ5 (closure) | φ_min | φ 1 % |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    order = {"damped": 0, "spring": 1, "calibrated": 2}
+    for p in sorted(sf["points"], key=lambda p: (order[p.get("series", "damped")], p["tau"])):
         e = p["exponents"]
         s = p["stderr"]
-        lines.append(f"| ({p['tau']:g}, {p['dampratio']:.3g}) | {p['timestep']:g} | {p['residual_G_rms']:.2g} | "
+        sm = p.get("slow_mode") or {}
+        reg = "calibrated" if p.get("series") == "calibrated" else "MuJoCo"
+        reg += f" ({sm['impedance']:.3g})" if sm.get("impedance") is not None else ""
+        lines.append(f"| ({p['tau']:g}, {p['dampratio']:.3g}) | {reg} | {p['timestep']:g} | "
+                     f"{p['residual_G_rms']:.2g} | "
                      f"{p['gap_max']:.2g} | " + " | ".join(f"{e[i]:.3f} ± {s[i]:.3f}" for i in range(4))
                      + f" | {e[4]:.3g} | {p['phi_min']:.3f} | {p['phi_q01']:.3f} |")
     for f in sf.get("failed", []):
-        lines.append(f"| ({f['solref'][0]:g}, {f['solref'][1]:.3g}) | — | loops came apart: "
-                     f"{f['error'][:80]}… | | | | | | | | |")
+        lines.append(f"| ({f['solref'][0]:g}, {f['solref'][1]:.3g}) | {f.get('series', '')} | — | loops came "
+                     f"apart: {f['error'][:80]}… | | | | | | | | |")
     pot = sf["potential"]
     e, s = pot["exponents"], pot["stderr"]
-    lines.append(f"| potential (21) | — | {pot['residual_G_rms']:.2g} (rms \\|G\\|) | — | "
+    lines.append(f"| potential (21) | — | — | {pot['residual_G_rms']:.2g} (rms \\|G\\|) | — | "
                  + " | ".join(f"{e[i]:.3f} ± {s[i]:.3f}" for i in range(4))
                  + f" | {e[4]:.3g} | {pot['phi_min']:.3f} | {pot['phi_q01']:.3f} |")
     return lines
@@ -129,6 +134,8 @@ def case_markdown(out: dict[str, Any]) -> list[str]:
         lines.append("- r_match: " + ", ".join(f"{f} {r}" for f, r in v["r_match"].items()))
     if "softness" in v:
         lines.append(f"- softness: {v['softness']}")
+    if "softness_calibrated" in v:
+        lines.append(f"- softness, calibrated regulariser: {v['softness_calibrated']}")
     return [*lines, ""]
 
 

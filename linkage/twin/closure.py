@@ -10,9 +10,9 @@ where A = J M^-1 J^T is the constraint-space inverse inertia, a_u the unconstrai
 of ``solref`` and R = (1 - d)/d * A_hat the regulariser, with d the ``solimp`` impedance and A_hat
 MuJoCo's *diagonal approximation* of A, built from each body's inverse weight at ``qpos0``. In the
 linkage A_hat is dominated by the light rods (A_hat ~ 1/m_rod ~ 10^2..10^3), while the closure mode
-that moves the disks through their pins has A_min ~ r^2 / I_disk (0.017 at r = 0.1): there R is not
-small against A and that mode's effective impedance d_eff = A_min / (A_min + R) is far below the
-nominal d (0.77 at the defaults, 0.25 with rods of mass 0.001). The mode is then underdamped, with
+that moves the disks through their pins has A_min ~ r^2 / I_disk (about 0.01 at r = 0.1): there R is
+not small against A and that mode's effective impedance d_eff = A_min / (A_min + R) is far below the
+nominal d (0.5-0.77 at the defaults, 0.16 with rods of mass 0.001). The mode is then underdamped, with
 rates (-d_eff +- i sqrt(d_eff - d_eff^2)) / tau at dampratio 1, and the unconstrained acceleration
 leaks into it: in steady motion the residual settles at r* = (1 - d_eff)/d_eff * a_u / K, O(tau^2).
 

@@ -52,3 +52,34 @@ def test_verdict_line_names_the_stiffest_and_softest_points_and_an_interior_mini
     lose = verdicts({"softness": {"answer": softness_answer(
         [_pt(0.01, 1.0, 0.15), _pt(10.0, 1.0, 0.008)], pot)}})["softness"]
     assert lose.startswith("hyperbolicity breaks as the closure softens") and "tau = 10" in lose
+
+
+def _cal(tau, phi_min, lam1=0.14):
+    p = _pt(tau, 1.0, phi_min, lam1)
+    p["spec"]["regularizer"] = "calibrated"
+    p["slow_mode"] = {"impedance": 0.9999}
+    return p
+
+
+def test_calibrated_series_is_kept_apart_and_answered_on_its_own():
+    from linkage.compare.softness import series_of, soft_spec
+    from linkage.compare.study import verdicts
+
+    assert "regularizer" not in soft_spec(1.0) and soft_spec(1.0, 1.0, "calibrated")["regularizer"] == "calibrated"
+    assert [series_of(soft_spec(1.0)), series_of(soft_spec(1.0, 0.5)),
+            series_of(soft_spec(1.0, 1.0, "calibrated"))] == ["damped", "spring", "calibrated"]
+    pot = _pt(1.0, 1.0, 0.004)
+    pot["residual_G_rms"] = 0.3
+    mj = [_pt(0.01, 1.0, 0.3), _pt(3.0, 1.0, 0.002)]
+    for p in mj:
+        p["slow_mode"] = {"impedance": 0.7}
+    a = softness_answer([*mj, _cal(3.0, 0.17), _cal(10.0, 0.1)], pot)
+    assert a["breaks"] and a["tau_break"] == 3.0 and not a["breaks_calibrated"]
+    assert a["damped"]["tau"] == [0.01, 3.0] and a["calibrated"]["tau"] == [3.0, 10.0]
+    v = verdicts({"softness": {"answer": a}})
+    assert v["softness"].startswith("hyperbolicity breaks")
+    assert v["softness_calibrated"].startswith("with the calibrated regulariser hyperbolicity survives up to tau = 10")
+    assert "impedance 0.70" in v["softness_calibrated"]
+    b = softness_answer([*mj, _cal(1.0, 0.2), _cal(10.0, 0.01)], pot)
+    assert b["breaks_calibrated"] and b["tau_break_calibrated"] == 10.0
+    assert "at tau = 10" in verdicts({"softness": {"answer": b}})["softness_calibrated"]
