@@ -58,6 +58,9 @@ def add_system_options(p: argparse.ArgumentParser, *, default_system: str = "hin
     for flag, dest, _typ, text in PARAM_OPTIONS:
         g.add_argument(flag, dest=dest, type=finite_float, default=None,
                        help=text + " (default: the system's own)")
+    g.add_argument("--regularizer", choices=("mujoco", "calibrated"), default=None,
+                   help="twin only: the loop closure's regulariser, MuJoCo's own (default) or calibrated "
+                        "so that every closure mode has solimp's impedance (docs/twin.md)")
 
 
 def add_run_options(p: argparse.ArgumentParser, *, dt: float | None = None, T: float | None = None,
@@ -87,6 +90,8 @@ def system_params(args: argparse.Namespace) -> dict[str, Any]:
         v = getattr(args, dest, None)
         if v is not None:
             out[dest] = v
+    if getattr(args, "regularizer", None) is not None:
+        out["regularizer"] = args.regularizer
     return out
 
 

@@ -294,7 +294,8 @@ class _TwinBase:
         if p.torque != "none":
             params.update(mu=p.mu, nu=p.nu)
         params.update(r=p.r, R=p.R, rod_mass=p.rod_mass, dt=p.timestep, integrator=p.integrator,
-                      disk_inertia=p.disk_inertia, solref=list(p.solref), solimp=list(p.solimp))
+                      disk_inertia=p.disk_inertia, solref=list(p.solref), solimp=list(p.solimp),
+                      regularizer=p.regularizer)
         self.W0 = None
         if p.torque == "none":
             self.W0 = 0.3 if W is None else float(W)

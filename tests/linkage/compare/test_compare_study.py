@@ -29,3 +29,12 @@ def test_quick_study_self_law(tmp_path):
         assert -3.0 / tau < lam < -0.2 / tau
     assert (tmp_path / "summary.md").is_file()
     assert len(res["figures"]) == 6
+    # MuJoCo's regulariser: the slowest closure mode decays at d_eff / tau (d_eff its impedance) ...
+    for tau, lam, imp in zip(d["tau"], d["closure_exponent"], d["impedance"]):
+        assert 0.3 < imp < 0.9 and lam == pytest.approx(-imp / tau, rel=0.35)
+    # ... and the calibrated regulariser holds the loops closed at any tau (no leak into that mode)
+    c = sf["answer"]["calibrated"]
+    assert c["tau"] == [1.0, 3.0] and all(i > 0.9999 * 0.99999 for i in c["impedance"])
+    for tau, res_c in zip(c["tau"], c["residual_G_rms"]):
+        res_d = d["residual_G_rms"][d["tau"].index(tau)]
+        assert res_c < 1e-2 * res_d

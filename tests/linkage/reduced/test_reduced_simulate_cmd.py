@@ -75,8 +75,15 @@ def test_unprojected_run_reports_the_drift_as_an_error(capsys):
     (["--system", "hinge", "--drift-tol", "1e-9"], "no-projection"),
     (["--system", "hinge", "--out", "x.txt"], "npz"),
     (["--system", "geodesic", "--W", "-1"], "W"),
+    (["--system", "hinge", "--regularizer", "calibrated"], "regularizer"),
 ])
 def test_bad_arguments_give_one_line_errors(capsys, argv, match):
     rc = main(["simulate", *argv, "--T", "1", "--quiet"])
     err = capsys.readouterr().err
     assert rc == 2 and match in err and err.count("\n") == 1
+
+
+def test_twin_takes_the_calibrated_regularizer(capsys):
+    rc, d = _run(capsys, "--system", "twin", "--regularizer", "calibrated", "--T", "0.5")
+    assert rc == 0 and d["params"]["regularizer"] == "calibrated"
+    assert d["constraint_residual_max"] < 1e-9
