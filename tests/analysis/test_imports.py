@@ -28,27 +28,22 @@ def test_no_module_of_analysis_imports_mujoco_or_linkage():
     assert not bad, bad
 
 
+def _loaded(setup: str, names: str) -> str:
+    """Run ``setup`` in a fresh interpreter; the comma-joined loaded modules that ``names`` (an expression) selects."""
+    code = f"import sys\n{setup}\nprint(','.join({names}))\n"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    return out.stdout.strip()
+
+
 def test_importing_analysis_loads_neither_mujoco_nor_linkage():
-    code = (
-        "import sys, analysis, analysis.lyapunov, analysis.angles, analysis.clv, analysis.floquet, "
-        "analysis.stats, analysis.spectra, analysis.tangent\n"
-        "bad = [m for m in sys.modules if m.split('.')[0] in ('mujoco', 'linkage')]\n"
-        "print(','.join(bad))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                         cwd=ROOT)
-    assert out.stdout.strip() == "", f"analysis imported {out.stdout.strip()}"
+    bad = _loaded("import analysis, analysis.lyapunov, analysis.angles, analysis.clv, analysis.floquet, "
+                  "analysis.stats, analysis.spectra, analysis.tangent",
+                  "m for m in sys.modules if m.split('.')[0] in ('mujoco', 'linkage')")
+    assert bad == "", f"analysis imported {bad}"
 
 
 def test_importing_analysis_and_building_the_cli_leave_scipy_submodules_for_later():
     # scipy.signal/optimize/stats cost ~1 s at import: they load when a tool that needs them runs
-    code = (
-        "import sys, analysis\n"
-        "from linkage.cli.main import build_parser\n"
-        "build_parser()\n"
-        "heavy = ('scipy.signal', 'scipy.optimize', 'scipy.stats')\n"
-        "print(','.join(m for m in heavy if m in sys.modules))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                         cwd=ROOT)
-    assert out.stdout.strip() == "", f"loaded at import: {out.stdout.strip()}"
+    heavy = _loaded("import analysis\nfrom linkage.cli.main import build_parser\nbuild_parser()",
+                    "m for m in ('scipy.signal', 'scipy.optimize', 'scipy.stats') if m in sys.modules")
+    assert heavy == "", f"loaded at import: {heavy}"
