@@ -191,6 +191,9 @@ def calibrate_regularizer(m: mujoco.MjModel, qpos: np.ndarray) -> float:
     nominal = modes.nominal_impedance
     a_hat = modes.regularizer * nominal / (1.0 - nominal)
     factor = float(modes.inverse_inertia[0] / np.max(a_hat))
+    if not (np.isfinite(factor) and factor > 0):
+        raise ValueError(f"cannot calibrate the regulariser: the closure's smallest inverse inertia at the "
+                         f"keyframe is {modes.inverse_inertia[0]!r} (a singular pose?); use regularizer='mujoco'")
     m.body_invweight0[ids, 0] *= factor
     return factor
 
