@@ -31,6 +31,8 @@ VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("dt 5e-4", {"dt": 5e-4}),
     ("dt 2e-3", {"dt": 2e-3}),
     ("r 0.2", {"r": 0.2}),
+    ("calibrated", {"regularizer": "calibrated"}),
+    ("rod_mass 1e-4 calibrated", {"rod_mass": 1e-4, "regularizer": "calibrated"}),
 )
 
 
