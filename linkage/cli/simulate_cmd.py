@@ -140,6 +140,10 @@ def run(args: argparse.Namespace) -> int:
         "projection": bool(getattr(system, "project_on", False)),
         "wall_s": wall,
     }
+    if args.system == "twin":  # the soft loop closure at the last state (docs/twin.md)
+        from linkage.twin import closure_modes
+
+        result["closure"] = closure_modes(system, orbit.X[-1]).summary()
     if args.out is not None:
         _save(args.out, system, orbit, obs, result, x0, sys.argv)
         result["out"] = str(args.out)

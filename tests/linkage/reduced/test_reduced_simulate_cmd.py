@@ -87,3 +87,6 @@ def test_twin_takes_the_calibrated_regularizer(capsys):
     rc, d = _run(capsys, "--system", "twin", "--regularizer", "calibrated", "--T", "0.5")
     assert rc == 0 and d["params"]["regularizer"] == "calibrated"
     assert d["constraint_residual_max"] < 1e-9
+    assert min(d["closure"]["impedance"]) >= 0.9999 * (1 - 1e-6)
+    rc, d = _run(capsys, "--system", "twin", "--T", "0.5")       # MuJoCo's own: the slow mode is soft
+    assert rc == 0 and 0.3 < d["closure"]["impedance"][0] < 0.9 < d["closure"]["impedance"][1]
