@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from linkage.twin.builder import MODEL_XML, SCENE_XML, TwinParams, build_model, build_spec, to_xml
-from linkage.twin.closure import ClosureModes, closure_modes, steady_residual
+from linkage.twin.closure import ClosureModes, closure_modes, steady_residual, stretched_lift
 from linkage.twin.system import TwinFullSystem, TwinInstabilityError, TwinSystem
 
 __all__ = [
@@ -21,6 +21,7 @@ __all__ = [
     "closure_modes",
     "make_twin",
     "steady_residual",
+    "stretched_lift",
     "to_xml",
 ]
 

@@ -197,3 +197,34 @@ def calibrate_regularizer(m: mujoco.MjModel, qpos: np.ndarray) -> float:
     m.body_invweight0[ids, 0] *= factor
     return factor
 
+
+
+def stretched_lift(system, x, *, iterations: int = 3) -> np.ndarray:
+    """The full state (12,) of disk state x (6,) with the loop closure already at its steady stretch.
+
+    The plain lift (``system.lift``) places the rods exactly (residual 0), but in steady motion the
+    soft closure holds the residual r* of :func:`steady_residual`; started from 0, the slowest closure
+    mode rings down from r* and kicks the disks by O(tau) (docs/compare.md). This lift moves the
+    engine state by the smallest change in the mass metric that gives residual r* (``iterations``
+    Newton steps) and keeps J v = 0. ``system`` must be ``make_twin(..., full_state=True)``.
+    """
+    if not hasattr(system, "to_engine"):
+        raise TypeError("stretched_lift needs the 12-D twin: make_twin(..., full_state=True) "
+                        "(the 6-D twin always starts from the plain lift)")
+    m = system.model
+    z = system.lift(x)
+    target = steady_residual(system, z)
+    q, v = system.to_engine(z)
+    M = np.zeros((m.nv, m.nv))
+    for _ in range(int(iterations)):
+        d = _forward(m, q, v)
+        rows, J = _rows(m, d)
+        mujoco.mj_fullM(m, d, M)
+        MiJt = np.linalg.solve(M, J.T)
+        q = q + MiJt @ np.linalg.solve(J @ MiJt, target - d.efc_pos[rows])
+    d = _forward(m, q, v)
+    rows, J = _rows(m, d)
+    mujoco.mj_fullM(m, d, M)
+    MiJt = np.linalg.solve(M, J.T)
+    v = v - MiJt @ np.linalg.solve(J @ MiJt, J @ v)
+    return system.from_engine(q, v)

@@ -126,3 +126,29 @@ def test_calibration_keeps_the_mjcf_and_refuses_unknown_regularizers():
     s = cm.summary()
     assert 0.5 < s["impedance"][0] < 0.9 and s["nominal_impedance"] == pytest.approx(0.9999)
     assert s["slowest_damping_ratio"] == pytest.approx(np.sqrt(s["impedance"][0]), rel=1e-3)
+
+
+def test_stretched_lift_starts_the_closure_settled_and_removes_the_start_up_kick():
+    from linkage.twin.closure import stretched_lift
+
+    r, tau = 0.1, 0.02
+    x0 = place_state(attractor_point("energy", 0.12, 1.5), r)
+    tw = make_twin(torque="energy", rod_mass=1e-3, dt=5e-4, solref=(tau, 1.0), full_state=True)
+    xe = make_system("exact", torque="energy", r=r).advance(x0, 0.0, 5e-4, 100)   # t = 0.05: the kick's peak
+    z_plain, z_str = tw.lift(x0), stretched_lift(tw, x0)
+    q, v = tw.to_engine(z_str)
+    rows, _J = _live_rows(tw.model, q, v)
+    d = mujoco.MjData(tw.model)
+    d.qpos[:] = q
+    mujoco.mj_forward(tw.model, d)
+    np.testing.assert_allclose(d.efc_pos[rows], steady_residual(tw, z_plain), rtol=1e-3, atol=1e-12)
+    assert np.max(np.abs(z_str[:6] - z_plain[:6])) < 1e-4          # a change of O(tau^2)
+    dist = {}
+    for name, z in (("plain", z_plain), ("stretched", z_str)):
+        xd = st.disk_state(*tw.to_engine(tw.advance(z, 0.0, 5e-4, 100)))
+        dx = xd - xe
+        dx[:3] = (dx[:3] + np.pi) % (2 * np.pi) - np.pi
+        dist[name] = np.linalg.norm(dx)
+    assert dist["stretched"] < 0.2 * dist["plain"]
+    with pytest.raises(TypeError, match="full_state=True"):
+        stretched_lift(make_twin(), x0)
