@@ -8,8 +8,8 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from analysis.system import System, check_system
-from analysis.tangent import TangentMap, check_duration, check_state
+from analysis.system import System, check_state, check_system
+from analysis.tangent import TangentMap, check_duration
 
 
 def wrap_difference(d: np.ndarray, wrap: Sequence[int], period: float = 2 * math.pi) -> np.ndarray:

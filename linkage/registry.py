@@ -6,6 +6,8 @@ from typing import Any
 
 SYSTEMS = ("geodesic", "hinge", "exact", "twin", "potential", "circuit", "circuit-averaged")
 TORQUES = ("none", "energy", "self")
+#: Loop-closure regularisers of the twin (linkage.twin.closure): MuJoCo's own, or calibrated.
+REGULARIZERS = ("mujoco", "calibrated")
 
 
 def make_system(name: str, **params: Any):

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from linkage.registry import SYSTEMS, TORQUES
+from linkage.registry import REGULARIZERS, SYSTEMS, TORQUES
 
 # Parameter options shared by every subcommand: (flag, dest, type, help)
 PARAM_OPTIONS = (
@@ -58,7 +58,7 @@ def add_system_options(p: argparse.ArgumentParser, *, default_system: str = "hin
     for flag, dest, _typ, text in PARAM_OPTIONS:
         g.add_argument(flag, dest=dest, type=finite_float, default=None,
                        help=text + " (default: the system's own)")
-    g.add_argument("--regularizer", choices=("mujoco", "calibrated"), default=None,
+    g.add_argument("--regularizer", choices=REGULARIZERS, default=None,
                    help="twin only: the loop closure's regulariser, MuJoCo's own (default) or calibrated "
                         "so that every closure mode has solimp's impedance (docs/twin.md)")
 

@@ -24,6 +24,14 @@ def _plt():
     return plt
 
 
+def _save(plt, fig, path: Path, dpi: int) -> Path:
+    """Lay out, write and close figure ``fig``; returns ``path``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def _case_title(res: dict[str, Any]) -> str:
     c = res["case"]
     return f"{c['torque']} law, mu = {c['mu']:g}, nu = {c['nu']:g}"
@@ -83,10 +91,7 @@ def fig_trajectory(raws: list[dict[str, Any]], path: Path) -> Path:
         ax.legend(fontsize=6, loc="lower right", ncol=2)
     for ax in axes.ravel()[len(raws):]:
         ax.set_visible(False)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=120)
 
 
 def fig_convergence(raws: list[dict[str, Any]], path: Path) -> Path:
@@ -115,10 +120,7 @@ def fig_convergence(raws: list[dict[str, Any]], path: Path) -> Path:
             ax.set_title(f"{name}: {_case_title(res)}", fontsize=7)
             ax.legend(fontsize=6)
             ax.xaxis.set_minor_formatter(NullFormatter())
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=110)
 
 
 def fig_histograms(raws: list[dict[str, Any]], path: Path) -> Path:
@@ -145,10 +147,7 @@ def fig_histograms(raws: list[dict[str, Any]], path: Path) -> Path:
             if ks and ks[0][1] is not None:
                 ax.text(0.02, 0.97, f"twin r=0.1 vs hinge: p = {ks[0][1]['p_value']:.2g}",
                         transform=ax.transAxes, fontsize=7, va="top")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=120)
 
 
 def fig_spectra(raws: list[dict[str, Any]], path: Path) -> Path:
@@ -188,10 +187,7 @@ def fig_spectra(raws: list[dict[str, Any]], path: Path) -> Path:
             axes[i, j].set_ylabel(f"PSD of {key}")
         axes[0, j].set_title(_case_title(res), fontsize=9)
         axes[0, j].legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=120)
 
 
 def _twin_orbit_length(res: dict[str, Any]) -> int:
@@ -267,10 +263,7 @@ def fig_rdependence(raws: list[dict[str, Any]], path: Path) -> Path:
             ax.set_xlabel("pin radius r")
             ax.legend(fontsize=6)
             ax.xaxis.set_minor_formatter(NullFormatter())
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=120)
 
 
 def fig_softness(raws: list[dict[str, Any]], path: Path) -> Path:
@@ -328,10 +321,7 @@ def fig_softness(raws: list[dict[str, Any]], path: Path) -> Path:
         for ax in axes[i]:
             ax.set_xlabel("solref time constant tau")
             ax.legend(fontsize=5)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=120)
 
 
 def case_figures(res: dict[str, Any], folder: Path) -> list[Path]:

@@ -46,6 +46,21 @@ def ks_statistic(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.max(np.abs(fx - fy)))
 
 
+def _permutation_test(statistic, A: np.ndarray, B: np.ndarray, n_perm: int, seed: int) -> tuple[float, float]:
+    """(observed statistic(A, B), permutation p-value (1 + count) / (1 + n_perm)) over relabellings of
+    the pooled rows of A (na, ...) and B (nb, ...) (rows: blocks or batches, exchangeable under the null)."""
+    obs = statistic(A, B)
+    pool = np.concatenate([A, B], axis=0)
+    na = A.shape[0]
+    rng = np.random.default_rng(seed)
+    count = 0
+    for _ in range(int(n_perm)):
+        idx = rng.permutation(pool.shape[0])
+        if statistic(pool[idx[:na]], pool[idx[na:]]) >= obs - 1e-12:
+            count += 1
+    return obs, (1 + count) / (1 + int(n_perm))
+
+
 def block_length(x: np.ndarray, y: np.ndarray, *, factor: float = 10.0, min_blocks: int = 8) -> int:
     """Samples per block of :func:`block_permutation_test` for the series x, y (time-ordered, same step).
 
@@ -84,15 +99,8 @@ def block_permutation_test(x: np.ndarray, y: np.ndarray, *, block: int | None = 
                          "use a shorter block or longer series")
     bx = x[: nx * block].reshape(nx, block)
     by = y[: ny * block].reshape(ny, block)
-    obs = ks_statistic(bx, by)
-    pool = np.concatenate([bx, by], axis=0)
-    rng = np.random.default_rng(seed)
-    count = 0
-    for _ in range(int(n_perm)):
-        idx = rng.permutation(nx + ny)
-        if ks_statistic(pool[idx[:nx]], pool[idx[nx:]]) >= obs - 1e-12:
-            count += 1
-    return {"ks": obs, "p_value": (1 + count) / (1 + int(n_perm)),
+    obs, p_value = _permutation_test(ks_statistic, bx, by, n_perm, seed)
+    return {"ks": obs, "p_value": p_value,
             "wasserstein": float(_sps().wasserstein_distance(x, y)), "block": int(block),
             "n_blocks": [int(nx), int(ny)], "n_perm": int(n_perm)}
 
@@ -186,19 +194,11 @@ def spectrum_test(Pa: np.ndarray, Pb: np.ndarray, *, n_perm: int = 999, seed: in
         vb = B.var(axis=0, ddof=1) / B.shape[0]
         return float(np.mean((ma - mb) ** 2 / np.maximum(va + vb, 1e-300)))
 
-    Aa, Bb = Pa[:, band], Pb[:, band]
-    obs = stat(Aa, Bb)
-    pool = np.concatenate([Aa, Bb], axis=0)
-    rng = np.random.default_rng(seed)
-    count = 0
-    for _ in range(int(n_perm)):
-        idx = rng.permutation(na + nb)
-        if stat(pool[idx[:na]], pool[idx[na:]]) >= obs - 1e-12:
-            count += 1
+    obs, p_value = _permutation_test(stat, Pa[:, band], Pb[:, band], n_perm, seed)
     ma, mb = Pa.mean(axis=0)[band], Pb.mean(axis=0)[band]
     w = ma + mb
     lr = float(np.sum(w * np.abs(np.log10(np.maximum(ma, 1e-300) / np.maximum(mb, 1e-300)))) / np.sum(w))
-    return {"statistic": obs, "p_value": (1 + count) / (1 + int(n_perm)), "log_ratio": lr,
+    return {"statistic": obs, "p_value": p_value, "log_ratio": lr,
             "n_bins": int(band.size), "n_batches": [int(na), int(nb)], "n_perm": int(n_perm)}
 
 

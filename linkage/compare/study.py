@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import sys
 import time
@@ -355,6 +356,29 @@ def verdicts(res: dict[str, Any]) -> dict[str, Any]:
     return v
 
 
+@contextlib.contextmanager
+def _session(preset: str | None, quick: bool, out_dir, cache_dir, use_cache: bool, progress: bool, bar: Any):
+    """(preset name, part cache, progress bar) of one run: validates the preset, puts the cache in
+    ``OUT/cache`` unless told otherwise, and opens (and finally closes) a tqdm bar if asked for one."""
+    name = preset or ("quick" if quick else "full")
+    if name not in PRESETS:
+        raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {name!r}")
+    if cache_dir is None and out_dir is not None:
+        cache_dir = Path(out_dir) / "cache"
+    cache = PartCache(cache_dir if use_cache else None)
+    own_bar = None
+    if bar is None and progress:
+        from tqdm.auto import tqdm
+
+        own_bar = bar = tqdm(total=0, desc="compare", unit="part", file=sys.stderr, leave=False,
+                             dynamic_ncols=True)
+    try:
+        yield name, cache, bar
+    finally:
+        if own_bar is not None:
+            own_bar.close()
+
+
 def run_comparison(torque: str = "self", mu: float = 0.06, nu: float = PAPER_NU,
                    out_dir: str | Path | None = None, quick: bool = True, *,
                    preset: str | None = None, cache_dir: str | Path | None = None, use_cache: bool = True,
@@ -385,23 +409,8 @@ def run_comparison(torque: str = "self", mu: float = 0.06, nu: float = PAPER_NU,
         res = run_comparison("self", 0.06, 1.5, "report/compare")     # quick, cached in report/compare/cache
         print(res["verdicts"])                                       # include report/compare/summary.md
     """
-    name = preset or ("quick" if quick else "full")
-    if name not in PRESETS:
-        raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {name!r}")
-    if cache_dir is None and out_dir is not None:
-        cache_dir = Path(out_dir) / "cache"
-    cache = PartCache(cache_dir if use_cache else None)
-    own_bar = None
-    if bar is None and progress:
-        from tqdm.auto import tqdm
-
-        own_bar = bar = tqdm(total=0, desc="compare", unit="part", file=sys.stderr, leave=False,
-                             dynamic_ncols=True)
-    try:
+    with _session(preset, quick, out_dir, cache_dir, use_cache, progress, bar) as (name, cache, bar):
         res = run_case(torque, mu, nu, preset=name, cache=cache, parts=parts, bar=bar)
-    finally:
-        if own_bar is not None:
-            own_bar.close()
     out = compact(res)
     out["cache"] = {"folder": None if cache.folder is None else str(cache.folder), "hits": cache.hits,
                     "misses": cache.misses}
@@ -424,26 +433,11 @@ def run_paper_study(out_dir: str | Path | None = None, quick: bool = False, *, p
     at the cases of ``softness_torque``. With ``out_dir``: combined figures ``compare_*.png`` and
     ``summary.md``. Returns ``{"cases": [compact(case) ...], "figures", "summary"}``.
     """
-    name = preset or ("quick" if quick else "full")
-    if name not in PRESETS:
-        raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {name!r}")
-    if cache_dir is None and out_dir is not None:
-        cache_dir = Path(out_dir) / "cache"
-    cache = PartCache(cache_dir if use_cache else None)
-    own_bar = None
-    if bar is None and progress:
-        from tqdm.auto import tqdm
-
-        own_bar = bar = tqdm(total=0, desc="compare", unit="part", file=sys.stderr, leave=False,
-                             dynamic_ncols=True)
     raws = []
-    try:
+    with _session(preset, quick, out_dir, cache_dir, use_cache, progress, bar) as (name, cache, bar):
         for torque, mu in cases:
             parts = PARTS if torque == softness_torque else tuple(x for x in PARTS if x != "softness")
             raws.append(run_case(torque, mu, PAPER_NU, preset=name, cache=cache, parts=parts, bar=bar))
-    finally:
-        if own_bar is not None:
-            own_bar.close()
     outs = [compact(r) for r in raws]
     result: dict[str, Any] = {"cases": outs, "cache": {"hits": cache.hits, "misses": cache.misses}}
     if out_dir is not None:

@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from linkage import geometry
+from linkage.registry import REGULARIZERS
 from linkage.twin import state as st
 
 #: The shipped model file (equal to ``to_xml(TwinParams())``, a test checks it).
@@ -137,7 +138,7 @@ class TwinParams:
             raise ValueError(f"solimp must be (dmin, dmax, width, midpoint, power) with 0 < dmin, dmax <= "
                              f"{MAX_IMP} and width > 0, got {self.solimp!r}")
         object.__setattr__(self, "solimp", solimp)
-        if self.regularizer not in ("mujoco", "calibrated"):
+        if self.regularizer not in REGULARIZERS:
             raise ValueError(f"regularizer must be 'mujoco' (MuJoCo's own) or 'calibrated' (every closure "
                              f"mode at solimp's impedance), got {self.regularizer!r}")
 

@@ -31,9 +31,6 @@ from typing import Any
 import mujoco
 import numpy as np
 
-#: Regularisers of the loop closure: MuJoCo's own (diagonal approximation), or calibrated.
-REGULARIZERS = ("mujoco", "calibrated")
-
 
 @dataclasses.dataclass(frozen=True)
 class ClosureModes:
@@ -109,16 +106,22 @@ def _engine_state(system, x) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
     return model, np.asarray(q, float), np.asarray(v, float)
 
 
-def modes_at(m: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> ClosureModes:
-    """:class:`ClosureModes` of model ``m`` at the engine state (qpos (nq,), qvel (nv,))."""
-    d = _forward(m, qpos, qvel)
+def _linearise(m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(live rows, J (4, nv), M^-1 J^T (nv, 4), A = J M^-1 J^T (4, 4)) at the state of ``d`` (after mj_forward)."""
     rows, J = _rows(m, d)
     if rows.size == 0:
         raise ValueError("the model has no active equality constraint (is the loop closure disabled?)")
     M = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, d, M)
-    A = J @ np.linalg.solve(M, J.T)
-    A = 0.5 * (A + A.T)
+    MiJt = np.linalg.solve(M, J.T)
+    A = J @ MiJt
+    return rows, J, MiJt, 0.5 * (A + A.T)
+
+
+def modes_at(m: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray) -> ClosureModes:
+    """:class:`ClosureModes` of model ``m`` at the engine state (qpos (nq,), qvel (nv,))."""
+    d = _forward(m, qpos, qvel)
+    rows, _J, _MiJt, A = _linearise(m, d)
     R = np.array(d.efc_R[rows])
     K = np.array(d.efc_KBIP[rows, 0])
     B = np.array(d.efc_KBIP[rows, 1])
@@ -164,10 +167,7 @@ def steady_residual(system, x=None) -> np.ndarray:
     """
     model, q, v = _engine_state(system, x)
     d = _forward(model, q, v)
-    rows, J = _rows(model, d)
-    M = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, d, M)
-    A = J @ np.linalg.solve(M, J.T)
+    rows, J, _MiJt, A = _linearise(model, d)
     R = np.diag(d.efc_R[rows])
     E = A @ np.linalg.inv(A + R)
     a_u = J @ d.qacc_smooth + _jdot_v(model, q, v, rows)
@@ -198,7 +198,6 @@ def calibrate_regularizer(m: mujoco.MjModel, qpos: np.ndarray) -> float:
     return factor
 
 
-
 def stretched_lift(system, x, *, iterations: int = 3) -> np.ndarray:
     """The full state (12,) of disk state x (6,) with the loop closure already at its steady stretch.
 
@@ -215,16 +214,10 @@ def stretched_lift(system, x, *, iterations: int = 3) -> np.ndarray:
     z = system.lift(x)
     target = steady_residual(system, z)
     q, v = system.to_engine(z)
-    M = np.zeros((m.nv, m.nv))
-    for _ in range(int(iterations)):
+    for _ in range(int(iterations)):      # Newton: the smallest step in the mass metric to residual r*
         d = _forward(m, q, v)
-        rows, J = _rows(m, d)
-        mujoco.mj_fullM(m, d, M)
-        MiJt = np.linalg.solve(M, J.T)
-        q = q + MiJt @ np.linalg.solve(J @ MiJt, target - d.efc_pos[rows])
-    d = _forward(m, q, v)
-    rows, J = _rows(m, d)
-    mujoco.mj_fullM(m, d, M)
-    MiJt = np.linalg.solve(M, J.T)
-    v = v - MiJt @ np.linalg.solve(J @ MiJt, J @ v)
+        rows, _J, MiJt, A = _linearise(m, d)
+        q = q + MiJt @ np.linalg.solve(A, target - d.efc_pos[rows])
+    _, J, MiJt, A = _linearise(m, _forward(m, q, v))
+    v = v - MiJt @ np.linalg.solve(A, J @ v)
     return system.from_engine(q, v)

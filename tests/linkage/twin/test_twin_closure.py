@@ -12,15 +12,11 @@ from linkage.registry import make_system
 from linkage.twin import closure_modes, make_twin, steady_residual, to_xml
 from linkage.twin import state as st
 from linkage.twin.builder import TwinParams
-from linkage.twin.closure import _rows, modes_at
+from linkage.twin.closure import _forward, _linearise, _rows, modes_at
 
 
 def _live_rows(m, q, v):
-    d = mujoco.MjData(m)
-    d.qpos[:] = q
-    d.qvel[:] = v
-    mujoco.mj_forward(m, d)
-    return _rows(m, d)
+    return _rows(m, _forward(m, q, v))
 
 
 @pytest.mark.parametrize("regularizer", ["mujoco", "calibrated"])
@@ -31,16 +27,11 @@ def test_slowest_closure_mode_decays_and_rings_at_the_predicted_rate(regularizer
     q0, _v = tw.full_state(tw.initial_state(0))
     v0 = np.zeros(m.nv)
     modes = modes_at(m, q0, v0)
-    rows, J = _live_rows(m, q0, v0)
-    M = np.zeros((m.nv, m.nv))
-    d = mujoco.MjData(m)
-    d.qpos[:] = q0
-    mujoco.mj_forward(m, d)
-    mujoco.mj_fullM(m, d, M)
-    A = J @ np.linalg.solve(M, J.T)
-    _w, U = np.linalg.eigh(0.5 * (A + A.T))
+    rows, J, MiJt, A = _linearise(m, _forward(m, q0, v0))
+    _w, U = np.linalg.eigh(A)
     u = U[:, 0]                                    # the slowest (disk-coupled) closure direction
-    dq = np.linalg.solve(M, J.T @ u)
+    dq = MiJt @ u
+    d = mujoco.MjData(m)
     dq *= 1e-6 / np.linalg.norm(J @ dq)
     mujoco.mj_resetData(m, d)
     d.qpos[:] = q0 + dq
