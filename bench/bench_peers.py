@@ -82,7 +82,7 @@ CONFIRM = 2                     # finer grid values that must meet the class too
 # ------------------------------------------------------------------ the peers' right-hand sides
 
 def peer_field_jac(name: str, mu: float, nu: float):
-    """numpy field (6,) and analytic Jacobian (6, 6) of case ``name`` as a function of x (6,)."""
+    """Numpy field (6,) and analytic Jacobian (6, 6) of case ``name`` as a function of x (6,)."""
     eye3 = np.eye(3)
 
     def potential(x):
@@ -198,7 +198,7 @@ def compile_jitcode(ode, cse: bool) -> None:
 
 
 def random_states(rng: np.random.Generator, m: int, *, min_S: float = 1.0) -> np.ndarray:
-    """m random states (angles uniform, velocities N(0, 0.5^2)) with sum sin^2 theta >= min_S."""
+    """M random states (angles uniform, velocities N(0, 0.5^2)) with sum sin^2 theta >= min_S."""
     out = []
     while len(out) < m:
         th = rng.uniform(0.0, 2.0 * math.pi, 3)
@@ -225,7 +225,7 @@ def rhs_mismatch(system, f_of_y, states: np.ndarray, rng: np.random.Generator) -
 # ------------------------------------------------------------------ runs
 
 def angle_error(x: np.ndarray, xr: np.ndarray) -> float:
-    """max |x - xr| with the angles compared modulo 2 pi (the project wraps angles beyond 4 pi)."""
+    """Max |x - xr| with the angles compared modulo 2 pi (the project wraps angles beyond 4 pi)."""
     d = x - xr
     d[:3] = (d[:3] + math.pi) % (2.0 * math.pi) - math.pi
     return float(np.max(np.abs(d)))
@@ -322,7 +322,8 @@ def run_scipy(rhs_var, rtol, x0, T):
 def choose(grid, err_of, targets):
     """{target: (setting, err at T=10) or None}: the coarsest grid value that, with the next CONFIRM
     finer ones, has error <= target. Scans coarse to fine and stops once the tightest target is settled.
-    Returns also the errors seen, [(setting, err)]."""
+    Returns also the errors seen, [(setting, err)].
+    """
     seen = []
     out = {}
     for g in grid:

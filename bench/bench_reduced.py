@@ -80,7 +80,8 @@ def hinge_field_jac_numpy(x):
 
 def lyapunov_rk4(s, x, dt, T, tau):
     """Benettin with our kernel (tangent_qr: the loop compiled): 6 tangent vectors, QR every tau.
-    Returns (exponents, x, Q)."""
+    Returns (exponents, x, Q).
+    """
     x, Q, logR = s.tangent_qr(x, 0.0, dt, round(tau / dt), round(T / tau), np.eye(6))
     return logR.sum(axis=0) / T, x, Q
 
@@ -100,7 +101,7 @@ def lyapunov_rk4_python(s, x, dt, T, tau):
 
 
 def _qr(V):
-    """numpy's QR with the signs fixed so that diag(R) > 0 (the convention of tangent_qr)."""
+    """Numpy's QR with the signs fixed so that diag(R) > 0 (the convention of tangent_qr)."""
     Q, R = np.linalg.qr(V)
     sg = np.where(np.diag(R) < 0, -1.0, 1.0)
     return Q * sg, R * sg[:, None]

@@ -35,7 +35,8 @@ def _run(client: Any, workers: int, spec: SweepSpec, out: Path) -> tuple[float, 
 
     Busy fraction: the points' own compute time over ``workers`` x the elapsed time (1 = no time
     lost to scheduling, persisting or idle workers; it stays near 1 on a loaded machine, where
-    the points themselves slow down)."""
+    the points themselves slow down).
+    """
     t0 = time.perf_counter()
     res = run_sweep(spec, out, client=client, progress=False)
     dt = time.perf_counter() - t0

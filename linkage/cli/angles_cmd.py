@@ -1,6 +1,7 @@
 """Angle criterion of hyperbolicity: statistics and histogram of the angles phi between the unstable direction and the stable+neutral subspace.
 
-Examples:
+Examples
+--------
   linkage angles --system potential --mu 0.39 --nu 1.5 --T 2000 --json
   linkage angles --system hinge --torque energy --mu 0.12 --plot angles.png
   linkage angles --system hinge --torque self --mu 0.06 --full-space --json   (the paper's 6-D space)

@@ -37,7 +37,7 @@ from linkage.twin.mjlog import capture_mujoco_warnings, mujoco_warnings  # noqa:
 
 
 def finite_float(text: str) -> float:
-    """argparse type: a finite float, with an error message that names the value."""
+    """Argparse type: a finite float, with an error message that names the value."""
     try:
         v = float(text)
     except ValueError:
@@ -48,7 +48,7 @@ def finite_float(text: str) -> float:
 
 
 def positive_int(text: str) -> int:
-    """argparse type: an int >= 1."""
+    """Argparse type: an int >= 1."""
     try:
         v = int(text)
     except ValueError:
@@ -59,7 +59,7 @@ def positive_int(text: str) -> int:
 
 
 def int_in(lo: int, hi: int | None = None, what: str = ""):
-    """argparse type: an integer in ``[lo, hi]`` (``hi`` None: no upper bound)."""
+    """Argparse type: an integer in ``[lo, hi]`` (``hi`` None: no upper bound)."""
     def parse(text: str) -> int:
         try:
             v = int(text)
@@ -75,7 +75,7 @@ def int_in(lo: int, hi: int | None = None, what: str = ""):
 
 
 def seed_type(text: str) -> int:
-    """argparse type of ``--seed``: an integer >= 0."""
+    """Argparse type of ``--seed``: an integer >= 0."""
     try:
         v = int(text)
     except ValueError:
@@ -86,7 +86,7 @@ def seed_type(text: str) -> int:
 
 
 def count_type(text: str) -> int:
-    """argparse type of a count that may be written as a float, e.g. ``1e9``: an integer >= 1."""
+    """Argparse type of a count that may be written as a float, e.g. ``1e9``: an integer >= 1."""
     try:
         v = float(text)
     except ValueError:
@@ -97,7 +97,7 @@ def count_type(text: str) -> int:
 
 
 def float_in(lo: float, hi: float, what: str = ""):
-    """argparse type: a finite float in ``[lo, hi]``."""
+    """Argparse type: a finite float in ``[lo, hi]``."""
     def parse(text: str) -> float:
         v = finite_float(text)
         if not lo <= v <= hi:
@@ -237,7 +237,8 @@ def make_system_from_args(args: argparse.Namespace):
 
 def emit(result: dict[str, Any], args: argparse.Namespace) -> None:
     """Print ``result``: one JSON object with ``--json``, else readable ``key: value`` lines
-    (:func:`text_lines`: nested dicts indented below their key, lists of numbers on one line)."""
+    (:func:`text_lines`: nested dicts indented below their key, lists of numbers on one line).
+    """
     data = jsonable(result)
     if getattr(args, "json", False):
         sys.stdout.write(json.dumps(data, sort_keys=False) + "\n")
@@ -257,7 +258,8 @@ def _scalar(v: Any) -> str:
 def text_lines(data: dict[str, Any], indent: int = 0) -> list[str]:
     """``data`` (JSON-ready) as lines for people: ``key: value``; a nested dict as indented
     ``key: value`` lines below its key; a list of scalars as ``a, b, c``; a list of dicts as one
-    ``- k=v, k=v`` line each (``key: (none)`` for an empty one). Floats with 6 significant digits."""
+    ``- k=v, k=v`` line each (``key: (none)`` for an empty one). Floats with 6 significant digits.
+    """
     pad = "  " * indent
     out: list[str] = []
     for k, v in data.items():

@@ -1,6 +1,7 @@
 """Compare the MuJoCo twin with the exact and hinge models: trajectories, convergence orders, statistics with error bars and tests, softness of the loop closure.
 
-Examples:
+Examples
+--------
   linkage compare --torque self --mu 0.06 --nu 1.5 --json        (quick preset, minutes)
   linkage compare --torque energy --mu 0.75 --out out/cmp_e075   (figures + summary.md)
   linkage compare --paper --full --out out/compare               (the study of docs/compare.md)

@@ -1,6 +1,7 @@
 """Lyapunov spectrum of a system by Benettin's QR method (physical tangent space unless --full-space).
 
-Examples:
+Examples
+--------
   linkage lyapunov --system hinge --torque energy --mu 0.12 --nu 1.5 --T 2000 --json
   linkage lyapunov --system geodesic --W 0.3 --T 1000 --plot geodesic_lyap.png
   linkage lyapunov --system hinge --torque self --mu 0.06 --full-space --json   (all 6 exponents)

@@ -23,7 +23,7 @@ DEFAULTS = {"seconds": 10.0, "fps": 30.0, "size": (640, 480), "speed": 10.0, "ca
 
 
 def size_type(text: str) -> tuple[int, int]:
-    """argparse type of ``--size``: ``WxH`` in pixels, both even (H.264 yuv420p)."""
+    """Argparse type of ``--size``: ``WxH`` in pixels, both even (H.264 yuv420p)."""
     m = re.fullmatch(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*", text)
     if not m:
         raise argparse.ArgumentTypeError(f"{text!r} is not WIDTHxHEIGHT in pixels, e.g. 640x480")

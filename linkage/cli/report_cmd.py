@@ -1,6 +1,7 @@
 """The paper's figures, reduced equations and MuJoCo twin side by side: PNG/SVG figures, results.json, a video and one page (index.md, index.html).
 
-Examples:
+Examples
+--------
   linkage report --out report                 (quick: coarse sweeps, short runs, a few minutes)
   linkage report --out report-full --full     (the real resolution; hours on 2 cores)
   linkage report --out report --only lyapunov --no-video

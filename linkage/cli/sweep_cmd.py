@@ -1,6 +1,7 @@
 """Parameter sweeps on Dask (local cores or a cluster): mean/std of W, Lyapunov exponents or angles versus one or two parameters, resumable, to netCDF; plots them.
 
-Examples:
+Examples
+--------
   linkage sweep --system hinge --torque self --nu 1.5 --param mu --values 0.02:0.6:0.02 \\
       --quantity energy --out hinge_W.nc --plot hinge_W.png
   linkage sweep --plot hinge_W.png --out hinge_W.nc          (plot an existing result)

@@ -48,7 +48,8 @@ def ks_statistic(x: np.ndarray, y: np.ndarray) -> float:
 
 def _permutation_test(statistic, A: np.ndarray, B: np.ndarray, n_perm: int, seed: int) -> tuple[float, float]:
     """(observed statistic(A, B), permutation p-value (1 + count) / (1 + n_perm)) over relabellings of
-    the pooled rows of A (na, ...) and B (nb, ...) (rows: blocks or batches, exchangeable under the null)."""
+    the pooled rows of A (na, ...) and B (nb, ...) (rows: blocks or batches, exchangeable under the null).
+    """
     obs = statistic(A, B)
     pool = np.concatenate([A, B], axis=0)
     na = A.shape[0]
@@ -107,7 +108,7 @@ def block_permutation_test(x: np.ndarray, y: np.ndarray, *, block: int | None = 
 
 def z_test(a: float, ea: float, b: float, eb: float, dof_a: float | None = None,
            dof_b: float | None = None) -> dict[str, Any]:
-    """z = (a - b) / sqrt(ea^2 + eb^2) of two estimates with standard errors; two-sided p-value.
+    """Z = (a - b) / sqrt(ea^2 + eb^2) of two estimates with standard errors; two-sided p-value.
 
     With the degrees of freedom of both error bars (``dof_a``, ``dof_b``: batches or segments - 1),
     the p-value is Welch's: Student's t with the Welch-Satterthwaite degrees of freedom (``dof``),

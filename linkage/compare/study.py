@@ -359,7 +359,8 @@ def verdicts(res: dict[str, Any]) -> dict[str, Any]:
 @contextlib.contextmanager
 def _session(preset: str | None, quick: bool, out_dir, cache_dir, use_cache: bool, progress: bool, bar: Any):
     """(preset name, part cache, progress bar) of one run: validates the preset, puts the cache in
-    ``OUT/cache`` unless told otherwise, and opens (and finally closes) a tqdm bar if asked for one."""
+    ``OUT/cache`` unless told otherwise, and opens (and finally closes) a tqdm bar if asked for one.
+    """
     name = preset or ("quick" if quick else "full")
     if name not in PRESETS:
         raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {name!r}")

@@ -32,7 +32,8 @@ RELTOL_SWEEP_TMAXES = (1e-6, 1.25e-7)
 
 def start_state(seed: int = 0, transient: float = START_TRANSIENT) -> np.ndarray:
     """A 7-state (theta, u, w) on the attractor of (27) at (30): the project's circuit kernel from its
-    initial state ``seed`` after ``transient`` tau."""
+    initial state ``seed`` after ``transient`` tau.
+    """
     from linkage.reduced import make_reduced
 
     s = make_reduced("circuit")

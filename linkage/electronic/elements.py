@@ -39,7 +39,8 @@ def thermal_voltage(temp_c: float = TNOM_C) -> float:
 
 def diode_pair_fit(alpha: float, beta: float, temp_c: float = TNOM_C, gmin: float = GMIN) -> tuple[float, float]:
     """(IS in A, N) of two antiparallel diodes whose current 2 IS sinh(U/(N Vt)) + 2 gmin U has the
-    Taylor series alpha U + beta U^3 + O(U^5) at ``temp_c`` (alpha in S, beta in A/V^3)."""
+    Taylor series alpha U + beta U^3 + O(U^5) at ``temp_c`` (alpha in S, beta in A/V^3).
+    """
     if not (alpha > 2 * gmin and beta > 0):
         raise ValueError(f"the diode pair needs alpha > 2 gmin = {2 * gmin:g} S and beta > 0, got "
                          f"alpha={alpha!r}, beta={beta!r}")
@@ -75,7 +76,8 @@ def element_values(**overrides: float) -> dict[str, float]:
 @dataclasses.dataclass(frozen=True)
 class Subsystem:
     """The elements of subsystem k as (23) sees them (SI): NIC R1, R2, R3; R; C; R0; k (rad/(s V));
-    the nonlinear element's alpha (S) and beta (A/V^3) at the run's temperature."""
+    the nonlinear element's alpha (S) and beta (A/V^3) at the run's temperature.
+    """
 
     R1: float
     R2: float
@@ -125,11 +127,11 @@ class Normalisation:
     Omega: float
 
     def u_per_volt(self) -> float:
-        """u per volt of U: k t0."""
+        """U per volt of U: k t0."""
         return self.k * self.t0
 
     def w_per_volt(self) -> float:
-        """w per volt of W: 2 k R0 C0."""
+        """W per volt of W: 2 k R0 C0."""
         return 2 * self.k * self.R0C0
 
 

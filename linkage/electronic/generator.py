@@ -46,7 +46,8 @@ TMAX_MAX_FRACTION = 1 / 20
 class SpiceRun:
     """One ngspice run: ``t`` (m,) in tau, ``X`` (m, 13) states (``STATE_NAMES``), ``info`` its counters
     (``wall_s``, ``timepoints``, ``accepted``, ``rejected``, ``iterations``, ``analysis_s``, ``samples``,
-    ``tau``)."""
+    ``tau``).
+    """
 
     t: np.ndarray
     X: np.ndarray

@@ -49,7 +49,8 @@ def divergence_rate(gen: Generator, x, *, T: float, d0: float = 1e-6, dt: float 
     """(rate per tau, the reference run) of a run of ``gen`` and a copy displaced by ``d0`` (theta, u, w).
 
     The rate is the slope of log d(t) over the samples with 10 d0 < d < 1e-2 (at least 5), else
-    log(d(T)/d0)/T."""
+    log(d(T)/d0)/T.
+    """
     from linkage.electronic.generator import run_many
 
     x = gen.full_state(x)

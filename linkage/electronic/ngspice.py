@@ -53,7 +53,7 @@ def have_ngspice() -> bool:
 
 
 def ngspice_version() -> str:
-    """ngspice's version line, e.g. ``'ngspice-39'``."""
+    """Ngspice's version line, e.g. ``'ngspice-39'``."""
     out = subprocess.run([find_ngspice(), "-v"], capture_output=True, text=True, timeout=30).stdout
     m = re.search(r"ngspice-\S+", out)
     return m.group(0) if m else out.strip().splitlines()[0] if out.strip() else "ngspice (unknown version)"

@@ -107,7 +107,8 @@ def ensemble_statistics(system, *, T: float, transient: float = 50.0, chains: in
 
 def compare(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
     """z-scores (a - b) / sqrt(err_a^2 + err_b^2) of the common scalar statistics, and the chi^2 per bin
-    of the G histograms (``hist_G_chi2``, ``hist_G_bins``: the bins where either is nonzero)."""
+    of the G histograms (``hist_G_chi2``, ``hist_G_bins``: the bins where either is nonzero).
+    """
     z = {}
     for k, v in a.items():
         if k in b and isinstance(v, tuple) and isinstance(v[0], float):
@@ -123,7 +124,8 @@ def compare(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
 def statistics_comparison(*, T_spice: float = 5000.0, T_27: float = 20000.0, chains: int = 8, nseg: int = 8,
                           seed: int = 0, spice_params: dict[str, Any] | None = None) -> dict[str, Any]:
     """The electronic twin at (30) (``spice_params`` for ``make_circuit_spice``) against (27) at the same
-    (26) parameters: both statistics and their comparison."""
+    (26) parameters: both statistics and their comparison.
+    """
     from linkage.electronic.system import make_circuit_spice
     from linkage.reduced import make_reduced
 
@@ -149,7 +151,8 @@ def _plt():
 
 def plot_theta_space(path: str | Path, X_spice: np.ndarray, X_27: np.ndarray, theta_demod: np.ndarray) -> Path:
     """Fig. 22 (a)/(d) side by side: trajectories in (theta1, theta2, theta3) mod 2 pi of (27), of the
-    VCO phases and of the demodulated phases of the ngspice run."""
+    VCO phases and of the demodulated phases of the ngspice run.
+    """
     out = check_output_file(path, "path", suffixes=(".png",))
     assert out is not None
     plt = _plt()

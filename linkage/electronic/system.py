@@ -77,7 +77,8 @@ class CircuitSpiceSystem:
         """A state (13,) deterministic in seed: (27)'s initial state (theta on the Schwarz surface, |u| = 0.01,
         w = sum cos theta), run through (27) for ATTRACTOR_TRANSIENT tau at this circuit's (26) values
         (``start="attractor"``, the default: ngspice would spend ~40 tau leaving the trivial
-        equilibrium), or as it is (``start="small"``); the demodulator at rest."""
+        equilibrium), or as it is (``start="small"``); the demodulator at rest.
+        """
         from linkage.reduced import make_reduced
 
         p = self.params
@@ -105,7 +106,8 @@ class CircuitSpiceSystem:
         """(nsamples, 13) states every ``every * dt`` tau after ``(x, t)``, in one ngspice run.
 
         Equal to repeated :meth:`advance` to the simulator's tolerance (each run restarts its
-        integration history), not to round-off."""
+        integration history), not to round-off.
+        """
         _check(t, dt, every)
         return self.run(x, t, float(dt) * int(every), int(nsamples)).X
 

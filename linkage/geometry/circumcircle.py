@@ -127,7 +127,8 @@ def closure_hess(theta, r, R) -> np.ndarray:
 def _core_nb(theta, r, g, H, aux):
     """Circumradius and derivatives; writes g (3,), H (3, 3) and, if aux.size >= 9, aux =
     (Ox, Oy, dO0x, dO0y, dO1x, dO1y, dO2x, dO2y, d) with d = 2 cross(P1 - P0, P2 - P0).
-    Returns rho (inf/nan for a degenerate triangle). No allocation."""
+    Returns rho (inf/nan for a degenerate triangle). No allocation.
+    """
     c0 = math.cos(theta[0])
     s0 = math.sin(theta[0])
     c1 = math.cos(theta[1])

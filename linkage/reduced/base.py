@@ -147,8 +147,9 @@ class ReducedSystem:
         warnings.warn(msg, ConstraintDriftWarning, stacklevel=3)
 
     def _fast_state(self, x, name: str = "x") -> np.ndarray:
-        """x as a C-contiguous float64 (n,) array without a copy where possible (the kernels copy;
-        they check finiteness and the constraint themselves)."""
+        """X as a C-contiguous float64 (n,) array without a copy where possible (the kernels copy;
+        they check finiteness and the constraint themselves).
+        """
         try:
             a = np.ascontiguousarray(x, dtype=np.float64)
         except (TypeError, ValueError):
@@ -182,7 +183,8 @@ class ReducedSystem:
     def initial_state(self, seed: int | None = None) -> np.ndarray:
         """A state on the constraint (if any), deterministic in seed (None means 0): the
         definition's rule (linkage.reduced.systems), e.g. a point of the surface and a random
-        tangent velocity, |theta_dot| = sqrt(2 W) without torque and 0.01 with a law."""
+        tangent velocity, |theta_dot| = sqrt(2 W) without torque and 0.01 with a law.
+        """
         return self.definition.initial_state(self, checks.rng(seed))
 
     def advance(self, x, t: float, dt: float, nsteps: int) -> np.ndarray:
@@ -201,7 +203,8 @@ class ReducedSystem:
 
     def trajectory(self, x, t: float, dt: float, nsamples: int, every: int) -> np.ndarray:
         """(nsamples, n) states after every ``every`` RK4 steps, in one compiled call; equals
-        repeated :meth:`advance` (to round-off in the time of the circuit's carrier)."""
+        repeated :meth:`advance` (to round-off in the time of the circuit's carrier).
+        """
         t = checks.step_args(t, dt, every)
         if not (isinstance(nsamples, (int, np.integer)) and nsamples >= 1):
             raise ValueError(f"nsamples must be a positive integer, got {nsamples!r}")
@@ -316,7 +319,7 @@ class ReducedSystem:
         return float(max(abs(C[0]), abs(Cd[0])))
 
     def project(self, x) -> np.ndarray:
-        """x projected onto the constraint (angles by Newton along grad C, then the velocity)."""
+        """X projected onto the constraint (angles by Newton along grad C, then the velocity)."""
         a = self._state(x)
         if not self.constrained:
             return a

@@ -73,7 +73,8 @@ def kinetic_energy(W: Any) -> float:
 
 def step_args(t: Any, dt: Any, nsteps: Any) -> float:
     """Check the time ``t`` (finite), ``dt`` and ``nsteps`` (:func:`analysis.system.check_step`,
-    and at most :data:`MAX_STEPS`) of ``advance``-like calls; returns ``float(t)``."""
+    and at most :data:`MAX_STEPS`) of ``advance``-like calls; returns ``float(t)``.
+    """
     if type(t) is not float or t - t != 0.0:  # fast path: a finite float
         t = _real_scalar("t (time)", t)
     check_step(dt, nsteps)
@@ -84,7 +85,8 @@ def step_args(t: Any, dt: Any, nsteps: Any) -> float:
 
 def step_total(nsteps: int, per_step: int = 1, dt: Any = None) -> int:
     """``nsteps * per_step`` (``per_step``: engine timesteps per step of ``dt``, the twin), refused
-    above :data:`MAX_STEPS` naming nsteps (and dt)."""
+    above :data:`MAX_STEPS` naming nsteps (and dt).
+    """
     total = int(nsteps) * int(per_step)
     if total > MAX_STEPS:
         what = (f"nsteps = {_count(nsteps)}" if per_step == 1 else

@@ -161,7 +161,8 @@ class MassiveSystem:
         """A state on F = 0, deterministic in seed (None means 0): the same angles and velocity
         direction as ``exact``'s ``initial_state(seed)`` (linkage.geometry.surface_point, a random
         tangent velocity); |theta_dot| = 0.01 with a torque law, and with torque ``none`` scaled so
-        that the total kinetic energy (rods included) is ``W``."""
+        that the total kinetic energy (rods included) is ``W``.
+        """
         from linkage.geometry import surface_point
 
         rng = checks.rng(seed)
@@ -200,7 +201,8 @@ class MassiveSystem:
 
     def advance_tangent(self, x, t: float, dt: float, nsteps: int, V) -> tuple[np.ndarray, np.ndarray]:
         """State (6,) and tangent vectors V (6, k) after ``nsteps`` steps (the RK4 step's Jacobian,
-        then the linearised projection unless ``project_tangent=False``)."""
+        then the linearised projection unless ``project_tangent=False``).
+        """
         t = checks.step_args(t, dt, nsteps)
         a = self._state(x)
         try:
@@ -275,7 +277,7 @@ class MassiveSystem:
         return float(max(abs(C[0]), abs(Cd[0])))
 
     def project(self, x) -> np.ndarray:
-        """x projected onto the closure (angles by Newton along grad F, then the velocity), as ``exact``."""
+        """X projected onto the closure (angles by Newton along grad F, then the velocity), as ``exact``."""
         a = self._state(x)
         out, it = MK.massive_project(a, self._p)
         if it > MK.MAXIT or not np.all(np.isfinite(out)):
@@ -291,7 +293,8 @@ class MassiveSystem:
     def dynamics(self, x) -> dict[str, Any]:
         """The terms of the equations at x (6,): ``M`` (3, 3) mass matrix, ``c`` (3,) velocity terms,
         ``Q`` (3,) torques on the disks, ``grad_F`` (3,), ``hess_F`` (3, 3), ``Lambda``,
-        ``theta_ddot`` (3,) with M theta_ddot + c = Q - Lambda grad_F, ``E`` total kinetic energy."""
+        ``theta_ddot`` (3,) with M theta_ddot + c = Q - Lambda grad_F, ``E`` total kinetic energy.
+        """
         a = self._state(x)
         M, c, Q, g, H, lam, acc, _h2, _K = MK.massive_dynamics(a, self._p)
         return {"M": M, "c": c, "Q": Q, "grad_F": g.copy(), "hess_F": H.copy(), "Lambda": float(lam),

@@ -273,7 +273,8 @@ def closure_project(x0, p):
 
 def schwarz_values(label: str, multiplier):
     """The compiled values of G at rows X (m, 6), with the system's ``multiplier(x, p)``:
-    (G, G_dot, grad G (m, 3), Hess G (m, 3, 3), Lambda (m,))."""
+    (G, G_dot, grad G (m, 3), Hess G (m, 3, 3), Lambda (m,)).
+    """
     @named_jit(label)(inline=False)
     def constraint_values(X, p):
         m = X.shape[0]
@@ -301,7 +302,8 @@ def schwarz_values(label: str, multiplier):
 
 def closure_values(label: str, multiplier):
     """The compiled values of F at rows X (m, 6), with the system's ``multiplier(x, p, g, H, th)``:
-    (F, F_dot, grad F (m, 3), Hess F (m, 3, 3), Lambda (m,))."""
+    (F, F_dot, grad F (m, 3), Hess F (m, 3, 3), Lambda (m,)).
+    """
     @named_jit(label)(inline=False)
     def constraint_values(X, p):
         m = X.shape[0]

@@ -102,7 +102,8 @@ def _jv(J, V, K):
 @numba.njit(cache=True, error_model=NUMPY)
 def _mgs(V, logr):
     """V (n, k) -> Q in place by modified Gram-Schmidt (twice, for orthogonality to round-off);
-    logr[j] = log R_jj (R_jj > 0; -inf for a column the map annihilated)."""
+    logr[j] = log R_jj (R_jj > 0; -inf for a column the map annihilated).
+    """
     n, k = V.shape
     for j in range(k):
         rjj = 0.0
@@ -206,7 +207,7 @@ def make_loops(label, field, field_jac, constraint, *, trig, carrier_on):
 
     @jit(inline=True)
     def run(x, t0, s0, dt, nsteps, p, mode, tol, f, acc, xs, sb, cb, sn, cs, d, g, H, th):
-        """nsteps steps of x in place, the first at time t0 + s0 dt: (status, max residual, done)."""
+        """Nsteps steps of x in place, the first at time t0 + s0 dt: (status, max residual, done)."""
         maxres = 0.0
         for s in range(nsteps):
             step(t0 + (s0 + s) * dt, x, dt, p, f, acc, xs, sb, cb, sn, cs, d, g, H, th)
@@ -288,9 +289,10 @@ def make_loops(label, field, field_jac, constraint, *, trig, carrier_on):
 
     @jit(inline=False)
     def advance_tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol):
-        """nint = 0: nsteps steps of state and tangent vectors. nint >= 1: nint intervals of nsteps
+        """Nint = 0: nsteps steps of state and tangent vectors. nint >= 1: nint intervals of nsteps
         steps, each followed by the QR factorisation of V (modified Gram-Schmidt, positive diagonal):
-        V is replaced by Q and log R_jj is stored in logs[interval, j] (Benettin's method)."""
+        V is replaced by Q and log R_jj is stored in logs[interval, j] (Benettin's method).
+        """
         n = x0.shape[0]
         k = V0.shape[1]
         x = x0.copy()

@@ -55,7 +55,8 @@ def _speed(params: dict) -> float:
 
 def on_schwarz(s: ReducedSystem, rng: np.random.Generator) -> np.ndarray:
     """Angles on the Schwarz surface (linkage.geometry.schwarz_point), a random velocity tangent to it
-    with |theta_dot| = sqrt(2 W) (conservative) or 0.01 ("small initial velocity", W = 5e-5)."""
+    with |theta_dot| = sqrt(2 W) (conservative) or 0.01 ("small initial velocity", W = 5e-5).
+    """
     th = schwarz_point(rng)
     x = np.concatenate([th, np.zeros(3)])
     grad = -np.sin(th)
@@ -73,7 +74,7 @@ def on_closure(s: ReducedSystem, rng: np.random.Generator) -> np.ndarray:
 
 
 def circuit_state(s: ReducedSystem, rng: np.random.Generator) -> np.ndarray:
-    """theta on the Schwarz surface, small u (|u| = 0.01) tangent to it, w = sum cos theta (= 0)."""
+    """Theta on the Schwarz surface, small u (|u| = 0.01) tangent to it, w = sum cos theta (= 0)."""
     th = schwarz_point(rng)
     u = tangent_velocity(rng, -np.sin(th), SMALL_SPEED)
     return np.concatenate([th, u, [np.cos(th).sum()]])

@@ -277,7 +277,8 @@ class SchwarzPanel:
 
 def draw_disk_labels(img, points: Sequence[Sequence[float]], line_h: int) -> None:
     """Number the disks on PIL image ``img``: a badge "1", "2", "3" in the disk's colour at each
-    pixel position of ``points`` (x right, y down; one per disk), white digit, dark outline."""
+    pixel position of ``points`` (x right, y down; one per disk), white digit, dark outline.
+    """
     from PIL import ImageDraw
 
     d = ImageDraw.Draw(img)

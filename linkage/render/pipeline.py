@@ -327,7 +327,8 @@ class _Frames:
 
 def header_text(system, speed: float | None = None) -> str:
     """The header lines of the text panel: the system, its parameters and (given ``speed``, model
-    time units per second of video) the speed-up, e.g. ``×10 real time`` (one time unit as one second)."""
+    time units per second of video) the speed-up, e.g. ``×10 real time`` (one time unit as one second).
+    """
     p = system.params
     law = {"energy": "law (15)", "self": "law (18)", "none": "no torque"}.get(p.get("torque"), "")
     l1 = f"MuJoCo twin · {law}".rstrip(" ·")

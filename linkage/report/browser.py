@@ -251,7 +251,8 @@ def _events(events: list[dict[str, Any]]) -> dict[str, list]:
 
 def problems(seen: dict[str, Any]) -> list[str]:
     """What is wrong with a page :func:`check_page` saw: images not loaded, videos without a
-    duration, console errors, uncaught exceptions, failed requests (empty: all well)."""
+    duration, console errors, uncaught exceptions, failed requests (empty: all well).
+    """
     out = [f"image {i['src']} did not load (naturalWidth {i['naturalWidth']})"
            for i in seen["images"] if not i["naturalWidth"] > 0]
     for v in seen["videos"]:

@@ -224,7 +224,8 @@ def render_html(sections: list[Section], meta: dict[str, Any]) -> str:
 
 def missing_figures(sections: list[Section], root: str | os.PathLike) -> list[str]:
     """Figure paths of ``sections`` (relative to ``root``) whose PNG or SVG file does not exist,
-    and video paths whose file does not exist."""
+    and video paths whose file does not exist.
+    """
     root = Path(root)
     return [f for s in sections for f in s.figures()
             if not (root / f).exists() or not (root / svg_of(f)).exists()] + \

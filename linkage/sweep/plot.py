@@ -41,7 +41,8 @@ def _curves(ds: Any) -> tuple[list[tuple[str, Any, str, dict[str, Any]]], str]:
 def plot_result(ds: Any, path: str | os.PathLike, *, title: str | None = None) -> Path:
     """Draw the sweep result ``ds`` (from :func:`linkage.sweep.store.assemble` / ``load_result``)
     to the image ``path``: each variable versus the first swept parameter with its ``*_err`` bars;
-    for a two-parameter sweep one colour per value of the second. Returns the path."""
+    for a two-parameter sweep one colour per value of the second. Returns the path.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -44,7 +44,8 @@ class SweepOutcome:
 
 def local_cluster(workers: int | None = None):
     """A ``distributed.LocalCluster`` of ``workers`` processes (default: this machine's cores),
-    one thread each, HTTP/dashboard on a free port, quiet logs (failures are reported by :func:`run_sweep`)."""
+    one thread each, HTTP/dashboard on a free port, quiet logs (failures are reported by :func:`run_sweep`).
+    """
     from distributed import LocalCluster
 
     n = (os.cpu_count() or 1) if workers is None else workers
@@ -57,7 +58,8 @@ def local_cluster(workers: int | None = None):
 @contextlib.contextmanager
 def connect(scheduler: str | None = None, workers: int | None = None) -> Iterator[Any]:
     """A Dask ``Client``: of the cluster at ``scheduler`` (``tcp://HOST:8786``) if given, else of
-    a new :func:`local_cluster` with ``workers`` processes, closed on exit."""
+    a new :func:`local_cluster` with ``workers`` processes, closed on exit.
+    """
     from distributed import Client
 
     if scheduler is not None:
@@ -159,7 +161,8 @@ def _run_points(client: Any, spec: SweepSpec, todo: list[Point], store: PointSto
                 bar: Any, report: Callable[[str], None], batch: int | None = None,
                 threads: int = 0) -> None:
     """Submit ``todo`` (one task per point, or per ``batch`` points), persist each result as it
-    completes, record and report each failure."""
+    completes, record and report each failure.
+    """
     from distributed import as_completed
 
     if not client.scheduler_info().get("workers"):

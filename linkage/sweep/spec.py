@@ -200,7 +200,8 @@ class SweepSpec:
 
     def identity(self) -> dict[str, Any]:
         """Everything that decides a point's result except the grid: two sweeps with the same
-        identity give the same result at a point they share, so their points can be reused."""
+        identity give the same result at a point they share, so their points can be reused.
+        """
         d = self.to_dict()
         d.pop("values")
         return d

@@ -367,7 +367,8 @@ def assemble(spec: SweepSpec, records: dict[str, dict[str, Any]],
 
 def check_result_path(out: str | os.PathLike) -> Path:
     """``out`` as a Path if it names a netCDF file (``.nc``) in an existing, writable folder; else
-    ValueError naming ``--out`` (:func:`linkage.outputs.check_output_file`)."""
+    ValueError naming ``--out`` (:func:`linkage.outputs.check_output_file`).
+    """
     from linkage.outputs import check_output_file
 
     return check_output_file(out, "--out", suffixes=(".nc",))
@@ -389,7 +390,8 @@ def netcdf_engine() -> str:
 
 def write_dataset(ds: Any, out: str | os.PathLike, engine: str | None = None) -> Path:
     """Write ``ds`` to the netCDF file ``out`` atomically (``engine``: default
-    :func:`netcdf_engine`); returns the path."""
+    :func:`netcdf_engine`); returns the path.
+    """
     path = check_result_path(out)
     engine = engine or netcdf_engine()
     for stale in path.parent.glob(f".{path.name}.*.tmp"):  # left by a run killed while writing

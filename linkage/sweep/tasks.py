@@ -165,7 +165,8 @@ def point_steps(quantity: str, settings: dict[str, Any], system: Any = None) -> 
 
 def check_point_settings(quantity: str, settings: dict[str, Any], system: Any = None) -> None:
     """Raise ``ValueError`` (naming the option) unless a point with ``settings`` (dt resolved) can run:
-    enough samples or intervals for the ``blocks`` error bars, and at most :data:`MAX_POINT_STEPS`."""
+    enough samples or intervals for the ``blocks`` error bars, and at most :data:`MAX_POINT_STEPS`.
+    """
     dt, T, nb = float(settings["dt"]), float(settings["T"]), int(settings["blocks"])
     if quantity == "energy":
         tau = dt * settings["every"]
@@ -190,7 +191,8 @@ def check_point_settings(quantity: str, settings: dict[str, Any], system: Any = 
 
 def corner_points(spec: SweepSpec) -> list[dict[str, float]]:
     """The grid's corners: every combination of the smallest and largest value of each swept
-    parameter (one to four points), where a step that the parameters set is smallest or largest."""
+    parameter (one to four points), where a step that the parameters set is smallest or largest.
+    """
     ends = [sorted({vs[0], vs[-1]}) for vs in spec.values]
     return [dict(zip(spec.params, combo)) for combo in itertools.product(*ends)]
 
@@ -215,7 +217,8 @@ def run_point(spec_dict: dict[str, Any], params: dict[str, float], seed: int) ->
 
 def quiet_engine() -> None:
     """If MuJoCo is loaded, keep its warnings out of ``MUJOCO_LOG.TXT`` and the worker's console
-    (the twin checks the engine's warning counters and raises a clear error itself)."""
+    (the twin checks the engine's warning counters and raises a clear error itself).
+    """
     if "mujoco" in sys.modules:
         from linkage.twin.mjlog import capture_mujoco_warnings
 

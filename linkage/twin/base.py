@@ -99,7 +99,8 @@ class _TwinBase:
     @property
     def threads(self) -> int:
         """Threads of the tangent map's batched rollouts (``make_twin(threads=...)``; default
-        ``$LINKAGE_TWIN_THREADS``, else 1 inside a Dask worker, else min(2, cores))."""
+        ``$LINKAGE_TWIN_THREADS``, else 1 inside a Dask worker, else min(2, cores)).
+        """
         return self._engine.threads
 
     @property

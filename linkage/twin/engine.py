@@ -52,7 +52,8 @@ def _in_dask_worker() -> bool:
 
 def default_threads() -> int:
     """Rollout threads when none are given: ``$LINKAGE_TWIN_THREADS``, else 1 inside a Dask worker
-    (the workers already share the cores), else min(2, cores available to this process)."""
+    (the workers already share the cores), else min(2, cores available to this process).
+    """
     env = os.environ.get(THREADS_ENV, "").strip()
     if env:
         try:
@@ -132,7 +133,8 @@ class _Engine:
 
     def substeps(self, dt: float, nsteps: int = 1) -> int:
         """Engine steps per step ``dt``: dt must be a positive integer multiple of the timestep (and
-        ``nsteps`` such steps at most :data:`linkage.reduced.checks.MAX_STEPS` engine steps)."""
+        ``nsteps`` such steps at most :data:`linkage.reduced.checks.MAX_STEPS` engine steps).
+        """
         k = round(dt / self.timestep)
         if k < 1 or abs(k * self.timestep - dt) > 1e-9 * dt:
             raise ValueError(

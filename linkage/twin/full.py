@@ -82,7 +82,8 @@ class TwinFullSystem(_TwinBase):
 
     def advance_tangent(self, x, t: float, dt: float, nsteps: int, V) -> tuple[np.ndarray, np.ndarray]:
         """State and tangent vectors V (12, k) after ``nsteps`` steps: finite differences along each column
-        (``fd_scheme``: forward, one engine run per column, or central, two; plus the nominal run)."""
+        (``fd_scheme``: forward, one engine run per column, or central, two; plus the nominal run).
+        """
         t = checks.step_args(t, dt, nsteps)
         k = self._engine.substeps(float(dt), nsteps)
         Vm = self._check_V(V, 12)

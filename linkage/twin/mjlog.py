@@ -31,7 +31,8 @@ def capture_mujoco_warnings() -> list[str]:
 def mujoco_warnings(enabled: bool = True) -> Iterator[list[str]]:
     """While inside, MuJoCo's warnings go into the list yielded (see :func:`capture_mujoco_warnings`);
     the previous handler is restored on exit. ``enabled=False`` yields an empty list and does
-    nothing (no import of mujoco)."""
+    nothing (no import of mujoco).
+    """
     if not enabled:
         yield []
         return

@@ -40,7 +40,8 @@ def python_loop(model: mujoco.MjModel, data: mujoco.MjData, nstep: int, torque: 
 def passive_callback(torque: str, mu: float, nu: float) -> Iterator[None]:
     """Install the law as a Python ``mjcb_passive`` callback (adds it to ``qfrc_passive`` at every
     force evaluation, RK4 stages included); restores the previous callback on exit. Global: use only
-    in a test or a benchmark, with a model that carries no law of its own."""
+    in a test or a benchmark, with a model that carries no law of its own.
+    """
     dofs = st.THETA_IDX
 
     def cb(m: mujoco.MjModel, d: mujoco.MjData) -> None:

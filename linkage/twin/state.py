@@ -138,7 +138,7 @@ def project_theta(theta, r: float, R: float) -> np.ndarray:
 
 
 def project_omega(theta, omega, r: float, R: float) -> np.ndarray:
-    """omega (3,) projected on the tangent plane grad F . omega = 0 at theta (3,)."""
+    """Omega (3,) projected on the tangent plane grad F . omega = 0 at theta (3,)."""
     return geometry.project_velocity(np.asarray(theta, dtype=float), np.asarray(omega, dtype=float), r, R)
 
 

@@ -122,7 +122,7 @@ class TwinSystem(_TwinBase):
     # ---------------------------------------------------------------- state handling
 
     def project(self, x) -> np.ndarray:
-        """x (6,) moved onto the closure surface (theta by Newton along grad F, then omega projected)."""
+        """X (6,) moved onto the closure surface (theta by Newton along grad F, then omega projected)."""
         a = _float_array(x, (6,), "x")
         return st.project_state(a, self.p.r, self.p.R)
 
@@ -211,7 +211,8 @@ class TwinSystem(_TwinBase):
 
     def _basis(self, a: np.ndarray) -> np.ndarray:
         """physical_basis at the disk state a (6,), remembered for the last state (the analysis asks
-        for it at the end of an interval and the next advance_tangent at its start)."""
+        for it at the end of an interval and the next advance_tangent at its start).
+        """
         key = a.tobytes()
         memo = self._basis_memo
         if memo is not None and memo[0] == key:

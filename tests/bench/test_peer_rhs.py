@@ -64,7 +64,8 @@ def test_jitcode_symbolic_rhs_and_its_tangent_equations(bench_peers, jitcode, ke
 @pytest.mark.parametrize("key", CASES)
 def test_jitcode_compiled_rhs(bench_peers, c_compiler, key):
     """The C code jitcode compiles (-O3 -ffast-math; with CSE when sympy is there, as the bench does)
-    agrees to round-off too (about a second each)."""
+    agrees to round-off too (about a second each).
+    """
     s, mu, nu = _system(bench_peers, key)
     ode = bench_peers.make_jitcode_lyap(key, mu, nu)
     bench_peers.compile_jitcode(ode, bench_peers.have_sympy())

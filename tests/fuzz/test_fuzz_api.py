@@ -194,7 +194,7 @@ def test_make_system_names(name, params):
 
 
 def states(name: str):
-    """x for advance: valid states, wrong shapes, non-finite entries, wrong types, off the surface."""
+    """X for advance: valid states, wrong shapes, non-finite entries, wrong types, off the surface."""
     s = built(name)
     valid = st.integers(0, 3).map(lambda k: s.initial_state(k))
 
@@ -262,7 +262,8 @@ def test_advance_twin(x, t, dt, n):
 @pytest.mark.parametrize("n", [2**63, 10**30, 10**400])
 def test_huge_step_count_refused_fast(name, n):
     """A step count beyond int64 is refused at once, naming nsteps (it used to wrap to 0 steps, or
-    fail in numba's typing)."""
+    fail in numba's typing).
+    """
     s = built(name)
     x = s.initial_state(0)
     with time_budget(5.0, f"{name}.advance(n={n})"), pytest.raises(ValueError, match="nsteps"):
@@ -270,7 +271,7 @@ def test_huge_step_count_refused_fast(name, n):
 
 
 def test_twin_huge_dt_refused_fast():
-    """dt = 1e300 is 1e303 engine timesteps: refused at once, naming dt (it used to run forever)."""
+    """Dt = 1e300 is 1e303 engine timesteps: refused at once, naming dt (it used to run forever)."""
     s = built("twin")
     with time_budget(5.0, "twin.advance(dt=1e300)"), pytest.raises(ValueError, match="dt"):
         s.advance(s.initial_state(0), 0.0, 1e300, 1)
@@ -282,8 +283,9 @@ def test_twin_huge_dt_refused_fast():
 @pytest.mark.parametrize("name", ["hinge", "circuit", "twin"])
 @pytest.mark.parametrize("t", [float("nan"), float("inf"), "0", None])
 def test_time_must_be_finite(name, t):
-    """t is checked like dt and nsteps (it reached the kernels: NaN then blamed dt, '0' gave
-    float()'s message)."""
+    """T is checked like dt and nsteps (it reached the kernels: NaN then blamed dt, '0' gave
+    float()'s message).
+    """
     s = built(name)
     with pytest.raises(ERRORS, match=r"\bt\b"):
         s.advance(s.initial_state(0), t, s.default_dt, 1)
@@ -300,7 +302,8 @@ def test_initial_state_seed_named(name, seed):
 @pytest.mark.parametrize("W", [1e300, 1e20, 1e-310])
 def test_kinetic_energy_range(name, W):
     """W beyond 1e12 made initial_state's own state fail advance's input check ('x is off the
-    constraint'), below ~1e-309 an infinite default step ('dt must be ...')."""
+    constraint'), below ~1e-309 an infinite default step ('dt must be ...').
+    """
     kw = {"torque": "none"} if name == "twin" else {}
     with pytest.raises(ValueError, match="W"):
         make_system(name, W=W, **kw)

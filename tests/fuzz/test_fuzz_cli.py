@@ -61,7 +61,8 @@ def choice(values, bad=("bogus", "", "NONE")):
 
 def paths(ext: str):
     """(valid, invalid) output paths with extension ``ext``: under a file, under a missing folder,
-    the wrong extension, an existing folder, empty."""
+    the wrong extension, an existing folder, empty.
+    """
     valid = st.sampled_from([f"out{ext}", f"{FIXTURE_DIR}/out{ext}"])
     invalid = st.sampled_from([f"missing/out{ext}", f"{FIXTURE_FILE}/out{ext}", f"{FIXTURE_FILE}/deep/out{ext}",
                                "out.txt" if ext != ".txt" else "out.bin", FIXTURE_DIR, FIXTURE_FILE, "",
@@ -234,7 +235,8 @@ BUDGET = {"simulate": 20.0, "lyapunov": 20.0, "angles": 20.0, "geometry": 20.0,
 @st.composite
 def argv_for(draw, cmd: str, *, min_invalid: int = 0, max_opts: int = 4):
     """(argv, outputs {flag: value}) for ``linkage CMD``: the baseline, then up to ``max_opts``
-    drawn options, each valid or invalid (at least ``min_invalid`` invalid)."""
+    drawn options, each valid or invalid (at least ``min_invalid`` invalid).
+    """
     spec = SPECS[cmd]
     valued = sorted(f for f, e in spec["opts"].items() if e is not None)
     bad = draw(st.lists(st.sampled_from(valued), min_size=min_invalid, max_size=max(min_invalid, 2),
@@ -280,7 +282,8 @@ def _names(argv) -> set[str]:
 
 def _outputs(cmd: str, argv, chosen) -> tuple[list[str], dict[str, str]]:
     """The output files (relative to the run's folder) a success must have written, and the
-    output folders with the file they must hold."""
+    output folders with the file they must hold.
+    """
     spec = SPECS[cmd]
     files = []
     for flag in spec["outputs"]:
@@ -326,7 +329,8 @@ def check_case(cmd: str, argv, chosen) -> None:
 def _warm_kernels(tmp_path_factory):
     """Compile (or load) the kernels the commands run, once, outside the cases' time budgets: in a
     fresh checkout numba's cache is empty and the first Lyapunov or angle run compiles for tens of
-    seconds, which is set-up, not the case's own time."""
+    seconds, which is set-up, not the case's own time.
+    """
     import os
 
     import analysis

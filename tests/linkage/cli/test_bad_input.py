@@ -1,5 +1,6 @@
 """The command line refuses bad input cleanly (issue 12): exit status 2, one line on stderr that
-names the option and says how to fix it, before any work is done, and no file left behind."""
+names the option and says how to fix it, before any work is done, and no file left behind.
+"""
 
 from __future__ import annotations
 
@@ -24,7 +25,8 @@ def _main(argv: list[str]) -> int:
 
 def refused(cap, argv: list[str], *needles: str) -> str:
     """Run ``argv``; assert exit status 2, nothing on stdout and exactly one line on stderr that
-    contains every needle; return that line."""
+    contains every needle; return that line.
+    """
     rc = _main(argv)
     out = cap.readouterr()
     assert rc == 2, out.err

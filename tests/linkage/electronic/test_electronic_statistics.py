@@ -40,7 +40,8 @@ def test_a_short_run_agrees_with_27():
 @pytest.mark.slow
 def test_the_long_runs_agree_with_27():
     """8 x 5000 tau of ngspice (~2-4 min on 2 cores) against 8 x 20000 tau of (27), the orbits as
-    blocks: every statistic within 3.5 sigma, the G histograms within chi^2 per bin < 2."""
+    blocks: every statistic within 3.5 sigma, the G histograms within chi^2 per bin < 2.
+    """
     r = statistics_comparison(T_spice=5000.0, T_27=20000.0, chains=8, nseg=8)
     z = r["comparison"]["z"]
     bad = {k: round(v, 2) for k, v in z.items() if abs(v) > 3.5}

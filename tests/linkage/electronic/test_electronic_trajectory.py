@@ -32,7 +32,7 @@ def test_the_idealised_netlist_equations_are_27_through_25(start):
 
 @requires_ngspice
 def test_the_default_setting_follows_the_equations(start):
-    """tmax = 1 us, reltol = 1e-3: 2.3e-5 (theta, u, w) and 1.3e-4 V (demodulator) after 5 tau, measured."""
+    """Tmax = 1 us, reltol = 1e-3: 2.3e-5 (theta, u, w) and 1.3e-4 V (demodulator) after 5 tau, measured."""
     gen = Generator(variants={"nle": "poly"})
     r = run_error(gen, start, START_TRANSIENT, HORIZON, reference_state(gen, start, START_TRANSIENT, HORIZON))
     assert r["err"] < 5e-5

@@ -12,7 +12,7 @@ from linkage.reduced import make_reduced
 
 
 def _surface_states(s, n=5, speed=0.4, seed=11):
-    """n states on the constraint (initial states) with their tangent velocities scaled to `speed`."""
+    """N states on the constraint (initial states) with their tangent velocities scaled to `speed`."""
     out = []
     for k in range(n):
         x = s.initial_state(seed + k)
@@ -27,7 +27,8 @@ def _surface_states(s, n=5, speed=0.4, seed=11):
 @pytest.mark.parametrize("torque", ["none", "energy", "self"])
 def test_multiplier_is_the_one_a_finite_difference_of_G_demands(torque):
     """Along theta(t) = theta + w t + a t^2 / 2, G_ddot(lambda) = G_ddot(0) + lambda S: the demanded
-    multiplier is -G_ddot(0) / S, both measured by central differences in t."""
+    multiplier is -G_ddot(0) / S, both measured by central differences in t.
+    """
     s = make_reduced("hinge", torque=torque)
     for x in _surface_states(s, speed=0.6):
         f = s.vector_field(x)
@@ -119,7 +120,8 @@ def test_geodesic_time_step_scales_with_the_energy():
 
 def test_potential_force_is_minus_the_gradient_of_half_G_squared():
     """Erratum 5: with torque 'none' the total energy W + G^2 / 2 is conserved (the printed sign
-    would conserve W - G^2 / 2 instead)."""
+    would conserve W - G^2 / 2 instead).
+    """
     s = make_reduced("potential", torque="none", W=0.3)
     x0 = s.initial_state(1)
     x0[0] += 0.3  # off the surface: potential energy at play
@@ -185,7 +187,8 @@ def test_uniform_rotation_is_an_exact_solution(name, kw):
 
 def test_counter_rotating_order_is_not_a_rigid_motion_of_the_linkage():
     """theta_k = phi + 2 pi k / 3 keeps sum cos = 0 (a hinge solution) but is not a translation of
-    the pin triangle: it is off the exact closure surface F = 0 (so the test above can fail)."""
+    the pin triangle: it is off the exact closure surface F = 0 (so the test above can fail).
+    """
     e = make_reduced("exact", torque="none", W=0.3, r=0.2)
     h = make_reduced("hinge", torque="none", W=0.3)
     k = np.arange(3)
@@ -203,7 +206,7 @@ def test_counter_rotating_order_is_not_a_rigid_motion_of_the_linkage():
 
 
 def test_averaged_circuit_at_zero_leak_is_the_potential_model():
-    """gamma = 0: w - sum cos theta is a first integral of (29), and w = G turns it into (21)."""
+    """Gamma = 0: w - sum cos theta is a first integral of (29), and w = G turns it into (21)."""
     p = make_reduced("potential", mu=0.07497, nu=1.73156)
     x0 = p.advance(p.initial_state(1), 0.0, 0.02, 20_000)
     y0 = np.concatenate([x0, [np.cos(x0[:3]).sum()]])

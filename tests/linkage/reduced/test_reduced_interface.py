@@ -188,7 +188,7 @@ def test_angles_stay_small_over_long_runs():
 
 
 def test_stale_numba_cache_entries_are_dropped_when_a_dependency_changes(tmp_path):
-    """numba checks a cached kernel only against its own file; the package checks its sources."""
+    """Numba checks a cached kernel only against its own file; the package checks its sources."""
     from linkage.reduced.cache import _STAMP, fingerprint, invalidate_stale
 
     for name in ("kernels.hinge_trajectory-1.py311.nbi", "exact.exact_field-2.py311.1.nbc",

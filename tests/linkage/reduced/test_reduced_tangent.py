@@ -20,7 +20,8 @@ def _fd_flow(s, x, t, dt, n, h=1e-6):
 
 def test_tangent_map_is_the_derivative_of_the_flow(system):
     """advance_tangent's V equals central differences of advance (including, for the constrained
-    systems, the projection: off-surface perturbations are projected back first)."""
+    systems, the projection: off-surface perturbations are projected back first).
+    """
     x = lively_state(system)
     t, dt, n = 0.3, system.default_dt, 40
     x1, V = system.advance_tangent(x, t, dt, n, np.eye(system.dim))
@@ -67,7 +68,8 @@ def test_jacobian_and_divergence_against_finite_differences(system):
 def test_divergence_of_the_hinge_model_has_its_closed_form(torque):
     """With S = sum sin^2 theta and S_dot = 2 sum sin cos w, on the surface (derivation in
     docs/systems.md): none: -S_dot/S; energy: 2 mu - 8 nu W - S_dot/S; self:
-    3 mu - 3 nu |w|^2 - S_dot/S - sum sin^2(theta_i) (mu - 3 nu w_i^2) / S."""
+    3 mu - 3 nu |w|^2 - S_dot/S - sum sin^2(theta_i) (mu - 3 nu w_i^2) / S.
+    """
     mu, nu = 0.3, 1.5
     s = make_reduced("hinge", torque=torque) if torque == "none" else \
         make_reduced("hinge", torque=torque, mu=mu, nu=nu)
@@ -101,7 +103,8 @@ def test_mean_divergence_is_the_sum_of_the_physical_exponents():
 
 def test_unprojected_tangent_along_the_projected_orbit_keeps_the_two_neutral_directions():
     """project_tangent=False: the variational RK4 step without the projection's linearisation,
-    along the projected orbit; it agrees with the unprojected system to the residual level."""
+    along the projected orbit; it agrees with the unprojected system to the residual level.
+    """
     s = make_reduced("hinge", torque="energy", project_tangent=False)
     free = make_reduced("hinge", torque="energy", project=False, drift_tol=1.0)
     x = lively_state(s)

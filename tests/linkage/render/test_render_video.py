@@ -13,7 +13,7 @@ from linkage.render import video
 
 
 def _bars(n: int, h: int = 48, w: int = 64) -> np.ndarray:
-    """n frames with a white bar moving right over a dark-blue background."""
+    """N frames with a white bar moving right over a dark-blue background."""
     f = np.zeros((n, h, w, 3), np.uint8)
     f[...] = (20, 30, 90)
     for i in range(n):

@@ -49,7 +49,7 @@ def _twin(kw: dict, x0: np.ndarray, **engine) -> np.ndarray:
 
 
 def _distances(X: np.ndarray, Xm: np.ndarray, kw: dict) -> dict[str, float]:
-    """max |d theta|, max tangential and normal |d theta_dot| of the twin's states X against Xm (m, 6)."""
+    """Max |d theta|, max tangential and normal |d theta_dot| of the twin's states X against Xm (m, 6)."""
     m = make_massive(**kw)
     d = X - Xm
     d[:, :3] = (d[:, :3] + np.pi) % (2 * np.pi) - np.pi
@@ -65,7 +65,8 @@ def _distances(X: np.ndarray, Xm: np.ndarray, kw: dict) -> dict[str, float]:
 def test_calibrated_twin_at_dt_1e_4_is_the_massive_model_to_1e_10():
     """Law (18) on its attractor, rod mass 0.01. Measured: |d theta| 1.2e-12 (twin against exact, the
     rods' inertia: 4.3e-5); the tangential velocity 1.3e-12; the velocity along grad F 1.4e-8, the
-    twin's own velocity-level closure defect (max |F_dot| 6.4e-10; both halve with the engine step)."""
+    twin's own velocity-level closure defect (max |F_dot| 6.4e-10; both halve with the engine step).
+    """
     x0 = _attractor(SELF)
     Xm = _massive(SELF, x0)
     X = _twin(SELF, x0, regularizer="calibrated", dt=1e-4)
@@ -91,7 +92,8 @@ def test_shipped_twin_is_the_massive_model_to_2e_7():
 def test_calibrated_twin_is_the_massive_model_to_1e_10_for_other_laws_and_mechanisms(kw, shipped):
     """Measured |d theta|, calibrated dt 1e-4 / shipped: energy law 1.2e-12 / 1.05e-7; r 0.2, rod mass
     0.05, radius 0.02, disk inertia 0.8: 1.5e-12 / 3.0e-9; rod mass 1e-3: 1.2e-12 / 8.6e-7 (MuJoCo's
-    regulariser grows as 1 / rod mass, docs/twin.md; not bounded here)."""
+    regulariser grows as 1 / rod mass, docs/twin.md; not bounded here).
+    """
     x0 = _attractor(kw)
     Xm = _massive(kw, x0)
     d = _distances(_twin(kw, x0, regularizer="calibrated", dt=1e-4), Xm, kw)
@@ -104,7 +106,8 @@ def test_calibrated_twin_is_the_massive_model_to_1e_10_for_other_laws_and_mechan
 def test_conservative_flow_at_W_0_3_needs_the_engine_step_5e_5():
     """Without torque at W = 0.3 (speeds 3x those of the attractors, accelerations 10x; the flow's
     largest exponent ~0.4-0.5 amplifies ~50x over 10 time units): measured 7.7e-10 at dt = 1e-4
-    (7.0e-11 at t = 5), 6.3e-11 at dt = 5e-5."""
+    (7.0e-11 at t = 5), 6.3e-11 at dt = 5e-5.
+    """
     kw = {"torque": "none"}
     m = make_massive(torque="none", W=0.3)
     x0 = m.initial_state(3)
@@ -119,7 +122,8 @@ def test_conservative_flow_at_W_0_3_needs_the_engine_step_5e_5():
 def test_the_remaining_difference_is_the_engine_stepping_its_stiff_closure():
     """Law (18), calibrated: at a fixed closure time constant 2e-4 the difference falls 6x when the
     engine step halves (1.23e-12 at 1e-4, 2.0e-13 at 5e-5); at dt 1e-4 a softer closure is first
-    better (7.0e-13 at 4e-4), then its compliance (~tau^2) dominates (3.1e-12 at 1e-3)."""
+    better (7.0e-13 at 4e-4), then its compliance (~tau^2) dominates (3.1e-12 at 1e-3).
+    """
     x0 = _attractor(SELF)
     Xm = _massive(SELF, x0, dt=5e-4)
 

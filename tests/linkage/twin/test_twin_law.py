@@ -60,7 +60,7 @@ def test_engine_applies_the_law_at_random_states(torque, mu, nu):
 
 
 def test_law_sign_self_excites_and_saturates():
-    """mu > 0 is negative damping: a slow disk speeds up; fast disks are braked (M = (mu - nu w^2) w)."""
+    """Mu > 0 is negative damping: a slow disk speeds up; fast disks are braked (M = (mu - nu w^2) w)."""
     m = build_model(TwinParams(torque="self", mu=0.06, nu=1.5))
     d = mujoco.MjData(m)
     d.qvel[st.THETA_IDX] = [0.1, 0.0, 0.0]

@@ -52,7 +52,7 @@ def test_lift_agrees_with_geometry_placement():
 
 
 def test_lift_velocity_is_the_time_derivative():
-    """qvel of the lift is d/dt of its qpos along theta(t) = theta + omega t (on the surface)."""
+    """Qvel of the lift is d/dt of its qpos along theta(t) = theta + omega t (on the surface)."""
     r, R = 0.1, 1.0
     x = _surface_state(3, r)
     h = 1e-6

@@ -50,8 +50,9 @@ def test_bad_keywords_are_named(kw, exc, word):
 
 
 def test_tangent_options():
-    """forward differences by default (central for the 12-D twin), each with its own increment;
-    threads resolved from the default at first use."""
+    """Forward differences by default (central for the 12-D twin), each with its own increment;
+    threads resolved from the default at first use.
+    """
     s, c, f = make_twin(), make_twin(fd_scheme="central", fd_eps=3e-5), make_twin(full_state=True)
     assert (s.fd_scheme, s.fd_eps, s.fd_runs) == ("forward", 1e-6, 5)
     assert (c.fd_scheme, c.fd_eps, c.fd_runs) == ("central", 3e-5, 9)

@@ -55,7 +55,8 @@ def _exact_flow(y: np.ndarray, n: int, h: float = DT) -> np.ndarray:
 
 def test_tangent_map_matches_the_exact_equations(twin, x):
     """Light rods, stiff closure: the twin's physical tangent map is that of the exact constrained
-    ODE (massless rods, same r, R; a plain RK4 reference here, differenced along the basis)."""
+    ODE (massless rods, same r, R; a plain RK4 reference here, differenced along the basis).
+    """
     B = twin.tangent_basis(x)
     n = 300
     xt, Jt = twin.advance_tangent(x, 0.0, DT, n, B)
@@ -87,7 +88,8 @@ def test_tangent_map_matches_the_reduced_exact_model(twin, x):
 def test_tangent_map_is_linear_and_cheap(x, scheme, runs, one_column, tol):
     """Engine steps counted per step, not timed. A single column is differenced along itself, so it
     carries its own finite-difference error (forward: O(h) ~ 1e-6 of |J| times |column| ~ 2; central
-    O(h^2) ~ 1e-8), not the basis' exactly."""
+    O(h^2) ~ 1e-8), not the basis' exactly.
+    """
     twin = make_twin(torque="self", mu=0.06, nu=1.5, fd_scheme=scheme)
     assert twin.fd_runs == runs
     x = twin.project(x)  # exactly on the surface: no constraint-violating part in the basis' columns
@@ -106,7 +108,8 @@ def test_tangent_map_is_linear_and_cheap(x, scheme, runs, one_column, tol):
 
 def test_default_costs_at_most_five_engine_steps_per_step(twin, x):
     """The issue's goal, counted: the default (forward) tangent map of the 4 physical columns, over a
-    QR interval of 0.1 time units as the analysis calls it, <= 5 engine steps per step."""
+    QR interval of 0.1 time units as the analysis calls it, <= 5 engine steps per step.
+    """
     assert twin.fd_scheme == "forward"
     B = twin.tangent_basis(x)
     n0 = twin.engine_steps
@@ -120,7 +123,8 @@ def test_default_costs_at_most_five_engine_steps_per_step(twin, x):
 
 def _reference(system, x: np.ndarray, n: int) -> np.ndarray:
     """The engine's own tangent map along the basis to ~1e-8: Richardson-extrapolated central differences
-    (h = 1e-4 and 5e-5: truncation O(h^4), round-off ~1e-13 / h)."""
+    (h = 1e-4 and 5e-5: truncation O(h^4), round-off ~1e-13 / h).
+    """
     old = (system.fd_scheme, system.fd_eps)
     B = system.tangent_basis(x)
     try:
@@ -140,7 +144,8 @@ def test_forward_differences_against_central(x, n):
     the interval), b ~ 1e-13-5e-13 (the engine's round-off, amplified by the stiff closure). At the
     default h = 1e-6 the error is <= a h + b / h ~ 1.3e-6 (measured 2e-7-9e-7 over 5 twins and
     intervals of 0.1 and 1 time unit): bound 5e-6. Between h = 1e-4 and 1e-5 the truncation term
-    dominates and the error falls 10x (bound 7-14x)."""
+    dominates and the error falls 10x (bound 7-14x).
+    """
     twin = make_twin(torque="self", mu=0.06, nu=1.5)
     x = twin.project(x)
     ref = _reference(twin, x, n)
@@ -159,7 +164,8 @@ def test_forward_differences_start_from_reduced_angles(x):
     """Angles far from [-pi, pi] (|theta| ~ 630): the perturbed and nominal runs start from the angles
     reduced to [-pi, pi], so the error is the same as near 0 (bound 5e-6; differenced from the
     unreduced angles it measured 3e-5, ~ulp(630) / h). The state is advance's to round-off: the
-    nominal ran from the reduced angles and was shifted back (ulp(630) ~ 1e-13, carried 100 steps)."""
+    nominal ran from the reduced angles and was shifted back (ulp(630) ~ 1e-13, carried 100 steps).
+    """
     tw = make_twin()
     y = tw.project(x)
     y[:3] += 2 * np.pi * np.array([100, -100, 101])
@@ -172,7 +178,8 @@ def test_forward_differences_start_from_reduced_angles(x):
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_tangent_state_equals_advance(x, scheme):
     """The nominal run inside the finite differences is advance's, engine state (warmstart) included:
-    bit for bit (forward: while the angles are within [-pi, pi], as here; beyond, to round-off)."""
+    bit for bit (forward: while the angles are within [-pi, pi], as here; beyond, to round-off).
+    """
     twin = make_twin(torque="self", mu=0.06, nu=1.5, fd_scheme=scheme)
     x = twin.project(x)
     assert np.all(np.abs(twin.full_state(x)[0]) <= math.pi)
@@ -195,7 +202,8 @@ def test_central_difference_step_does_not_matter(x):
 
 def test_threads_do_not_change_the_numbers(x):
     """Each perturbed run has its own MjData: 1 and 3 threads give the same bits (state, map, and the
-    warmstart the next call continues from)."""
+    warmstart the next call continues from).
+    """
     a, b = make_twin(threads=1), make_twin(threads=3)
     assert (a.threads, b.threads) == (1, 3)
     y = a.project(x)
@@ -235,7 +243,8 @@ def test_full_state_tangent_map(twin, x, given, scheme, absorbed, agree):
     """The 8 absorbed violations' singular values are the map's error (their true values, ~1e-8 and
     below after 0.2 time units, are below it). Central (the 12-D default) errs ~3e-7 of |J| here;
     forward ~5e-5 (measured 2.6e-5 on the physical directions, 1.4e-6 on the absorbed ones):
-    differenced along the stiff rod directions the truncation term is large."""
+    differenced along the stiff rod directions the truncation term is large.
+    """
     f = make_twin(full_state=True, fd_scheme=given)
     assert f.fd_scheme == scheme
     z = f.lift(twin.project(x))
@@ -272,7 +281,8 @@ def test_lyapunov_exponents_forward_equal_central(x):
     by round-off only once an angle leaves [-pi, pi]; over T = 10 that stays ~1e-12), so the
     exponents differ by the tangent maps' difference alone: ~1e-6 of |J| per QR interval of 0.1,
     so |d lambda| <~ 1e-6 / 0.1 = 1e-5 (bound 2e-5; measured <= 8e-7), far inside the error bars
-    (stderr ~0.04-0.07 at T = 10)."""
+    (stderr ~0.04-0.07 at T = 10).
+    """
     r = _spectra(x, T=10.0, nseg=5)
     f, c = r["forward"], r["central"]
     assert np.all(np.isfinite(f.exponents)) and f.exponents[0] > 0.05  # chaotic: lambda_1 ~ 0.14-0.25
@@ -283,7 +293,8 @@ def test_lyapunov_exponents_forward_equal_central(x):
 def test_lyapunov_exponents_forward_within_error_bars_of_central(x):
     """T = 100: the exponents of the default (forward, QR every 0.1) within the error bars of
     central differences with QR every 10 engine steps (the twin's setting before issue 14): their
-    difference within 2 combined standard errors."""
+    difference within 2 combined standard errors.
+    """
     f = _spectra(x, T=100.0, nseg=5, schemes=("forward",))["forward"]
     c = _spectra(x, T=100.0, nseg=5, schemes=("central",), ortho_every=10)["central"]
     se = np.hypot(f.stderr, c.stderr)
