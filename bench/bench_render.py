@@ -84,6 +84,7 @@ def _pipeline(system, model, data, settings) -> tuple[float, int]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark with the command-line arguments ``argv``, print the results, return 0."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=90, help="frames per measurement (default: 90)")
     ap.add_argument("--size", default="640x480", help="WxH (default: 640x480)")

@@ -48,8 +48,10 @@ def _run(client: Any, workers: int, spec: SweepSpec, out: Path) -> tuple[float, 
 
 
 def throughput(spec: SweepSpec, tmp: Path, repeats: int) -> dict[int, tuple[float, float]]:
-    """Best (points/s, busy fraction) of ``repeats`` runs of ``spec`` on local clusters of 1 and 2
-    workers, alternating between them so that a burst of outside load hits both alike.
+    """Best (points/s, busy fraction) of ``repeats`` runs of ``spec`` on 1- and 2-worker clusters.
+
+    The runs alternate between the local clusters of 1 and 2 workers, so that a burst of outside
+    load hits both alike.
 
     Start-up is excluded: the clusters are started first, every worker and this process run one
     short point of the same sweep (imports, compiled kernels), then the runs are timed.
@@ -73,6 +75,7 @@ def throughput(spec: SweepSpec, tmp: Path, repeats: int) -> dict[int, tuple[floa
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark with the command-line arguments ``argv``, print the results, return 0."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--system", default="hinge", help="system of the throughput sweep (default: hinge)")
     p.add_argument("--points", type=int, default=16, help="points of the throughput sweep")

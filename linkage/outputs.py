@@ -96,8 +96,10 @@ def check_output_folder(path: str | os.PathLike | None, option: str) -> Path | N
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
-    """A temporary name for ``path`` in its folder (same suffix), renamed onto ``path`` when the
-    block succeeds and deleted when it fails: readers see the old file or the whole new one.
+    """A temporary name for ``path`` in its folder (same suffix), to write ``path`` atomically.
+
+    It is renamed onto ``path`` when the block succeeds and deleted when it fails: readers see the
+    old file or the whole new one.
     """
     path = Path(path)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")

@@ -125,9 +125,10 @@ def closure_hess(theta, r, R) -> np.ndarray:
 
 @numba.njit(cache=True, fastmath=False)
 def _core_nb(theta, r, g, H, aux):
-    """Circumradius and derivatives; writes g (3,), H (3, 3) and, if aux.size >= 9, aux =
-    (Ox, Oy, dO0x, dO0y, dO1x, dO1y, dO2x, dO2y, d) with d = 2 cross(P1 - P0, P2 - P0).
-    Returns rho (inf/nan for a degenerate triangle). No allocation.
+    """Circumradius and derivatives; returns rho (inf/nan for a degenerate triangle).
+
+    Writes g (3,), H (3, 3) and, if aux.size >= 9, aux = (Ox, Oy, dO0x, dO0y, dO1x, dO1y, dO2x,
+    dO2y, d) with d = 2 cross(P1 - P0, P2 - P0). No allocation.
     """
     c0 = math.cos(theta[0])
     s0 = math.sin(theta[0])

@@ -27,8 +27,10 @@ from linkage.geometry.placement import _GRAD_SINGULAR, _singular_message, place
 
 
 def project_velocity(theta, omega, r, R) -> np.ndarray:
-    """Projection (3,) of the angular velocity omega (3,) rad/time onto the tangent plane
-    grad F . omega = 0 at theta (3,). Raises ``ValueError`` at a singular theta (grad F = 0).
+    """Projection (3,) of the angular velocity omega (3,) rad/time onto the tangent plane at theta.
+
+    The tangent plane is grad F . omega = 0 at theta (3,). Raises ``ValueError`` at a singular
+    theta (grad F = 0).
     """
     t = _check_theta1(theta)
     w = _check_theta1(omega, name="omega")

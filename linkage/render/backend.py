@@ -55,8 +55,10 @@ def _probe_cmd(name: str) -> tuple[list[str], dict[str, str]]:
 
 
 def prefetch(name: str | None = None) -> None:
-    """Start the probe of backend ``name`` (default: the first one :func:`select_backend` tries)
-    in the background, so that it overlaps other start-up work; :func:`probe` collects it.
+    """Start the probe of backend ``name`` in the background; :func:`probe` collects it.
+
+    ``name`` defaults to the first one :func:`select_backend` tries. In the background the probe
+    overlaps other start-up work.
     """
     want = (name or os.environ.get("MUJOCO_GL", "") or AUTO_ORDER[0]).strip().lower()
     if want not in SUPPORTED or want in _prefetched or want in _chosen \
@@ -161,8 +163,10 @@ def renderer_string() -> str:
 
 
 def install(prefer: str | None = None) -> str:
-    """:func:`select_backend`, and make ``mujoco.Renderer`` use it even if ``mujoco`` was imported
-    before ``MUJOCO_GL`` was set (its GL context class is bound at import time); returns the name.
+    """:func:`select_backend`, and make ``mujoco.Renderer`` use it; returns the name.
+
+    The renderer uses it even if ``mujoco`` was imported before ``MUJOCO_GL`` was set (its GL
+    context class is bound at import time).
     """
     name = select_backend(prefer)
     if "mujoco" in sys.modules:

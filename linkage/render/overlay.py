@@ -65,6 +65,7 @@ class Layout:
 
     @property
     def panel_w(self) -> int:
+        """Width of the side panel in pixels (even; 0 without a panel)."""
         if not self.panel:
             return 0
         w = round(0.4 * self.width)
@@ -73,10 +74,12 @@ class Layout:
 
     @property
     def view_w(self) -> int:
+        """Width of the 3-D view in pixels: the frame's width less the side panel's."""
         return self.width - self.panel_w
 
     @property
     def line_h(self) -> int:
+        """Height of a line of text in pixels (a 26th of the frame's height, at least 10)."""
         return max(10, round(self.height / 26))
 
     #: Lines of text above the Schwarz plot: three header lines, t, W and the three velocities.
@@ -84,10 +87,12 @@ class Layout:
 
     @property
     def text_h(self) -> int:
+        """Height in pixels of the text above the Schwarz plot (:attr:`TEXT_LINES` lines)."""
         return round(self.line_h * 1.25 * (self.TEXT_LINES + 0.6))
 
     @property
     def schwarz(self) -> int:
+        """Side in pixels of the square Schwarz-surface plot (0 without a panel or below 64)."""
         if not self.panel:
             return 0
         side = min(self.panel_w, self.height - self.text_h)
@@ -276,8 +281,10 @@ class SchwarzPanel:
 
 
 def draw_disk_labels(img, points: Sequence[Sequence[float]], line_h: int) -> None:
-    """Number the disks on PIL image ``img``: a badge "1", "2", "3" in the disk's colour at each
-    pixel position of ``points`` (x right, y down; one per disk), white digit, dark outline.
+    """Number the disks on PIL image ``img``: a badge "1", "2", "3" in each disk's colour.
+
+    The badges sit at the pixel positions of ``points`` (x right, y down; one per disk): white
+    digit, dark outline.
     """
     from PIL import ImageDraw
 

@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from linkage.catalog import LAWS
 from linkage.render.overlay import Layout, Overlay
 
 #: Default skip of the transient (time units) with a torque law: the paper's small initial
@@ -326,11 +327,14 @@ class _Frames:
 
 
 def header_text(system, speed: float | None = None) -> str:
-    """The header lines of the text panel: the system, its parameters and (given ``speed``, model
-    time units per second of video) the speed-up, e.g. ``×10 real time`` (one time unit as one second).
+    """The header lines of the text panel: the system, its parameters and the speed-up.
+
+    The speed-up is there only given ``speed`` (model time units per second of video), e.g.
+    ``×10 real time`` (one time unit as one second).
     """
     p = system.params
-    law = {"energy": "law (15)", "self": "law (18)", "none": "no torque"}.get(p.get("torque"), "")
+    info = LAWS.get(p.get("torque"))
+    law = info.label if info is not None else ""
     l1 = f"MuJoCo twin · {law}".rstrip(" ·")
     parts = []
     for k, sym in (("mu", "μ"), ("nu", "ν"), ("r", "r"), ("W", "W₀")):

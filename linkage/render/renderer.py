@@ -17,9 +17,10 @@ AA_MODES = ("fxaa", "msaa", "none")
 
 @dataclass(frozen=True)
 class CameraSpec:
-    """A free camera: look at ``lookat`` (world, model length units) from ``distance`` at
-    ``azimuth``/``elevation`` (degrees), vertical field of view ``fovy`` (degrees; None: the
-    model's ``visual/global/fovy``).
+    """A free camera: look at ``lookat`` from ``distance`` at ``azimuth``/``elevation``.
+
+    ``lookat`` in the world, in model length units; ``azimuth``/``elevation`` in degrees; vertical
+    field of view ``fovy`` (degrees; None: the model's ``visual/global/fovy``).
 
     ``fixed``: the name of a camera of the model instead (then the other fields are ignored).
     """

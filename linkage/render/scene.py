@@ -248,8 +248,10 @@ def scene_cameras() -> dict[str, CameraSpec]:
 
 
 def free_camera(pos, mat, fovy: float, what: str = "camera") -> CameraSpec:
-    """The free camera of a camera at ``pos`` (3,) with frame ``mat`` (3, 3; columns: its x, y, z
-    axes in the world; it looks along -z with y up) and vertical field of view ``fovy`` (degrees).
+    """The free camera of a camera at ``pos`` (3,) with frame ``mat`` (3, 3) and fov ``fovy``.
+
+    The columns of ``mat`` are its x, y, z axes in the world (it looks along -z with y up);
+    ``fovy`` is the vertical field of view in degrees.
 
     ``ValueError`` naming ``what`` if its x axis is not horizontal (free cameras have no roll),
     or if it does not look down at the plane z = 0.
@@ -274,8 +276,10 @@ def free_camera(pos, mat, fovy: float, what: str = "camera") -> CameraSpec:
 
 
 def centre_view(spec: CameraSpec, points: np.ndarray, aspect: float, *, tol: float = 1e-3) -> CameraSpec:
-    """``spec`` moved sideways (eye and ``lookat`` together, the same orientation and field of view)
-    until the bounding box of the points' picture (m, 3) is centred in a view of ``aspect`` = width / height.
+    """``spec`` moved sideways until the picture of ``points`` is centred in a view of ``aspect``.
+
+    Eye and ``lookat`` move together, with the same orientation and field of view, until the
+    bounding box of the points' picture (m, 3) is centred in a view of ``aspect`` = width / height.
 
     ``lookat`` stays on the table plane z = 0 (slid along the view axis, the eye kept). A view
     centred to within ``tol`` of its height is returned as it is.

@@ -146,8 +146,9 @@ def read_video(path: str | os.PathLike) -> np.ndarray:
 
 
 def read_frame(path: str | os.PathLike, index: int) -> np.ndarray:
-    """Frame ``index`` (0-based; clipped to the last one) of a video, ``(height, width, 3)`` uint8,
-    decoding only up to it.
+    """Frame ``index`` (0-based; clipped to the last one) of a video, ``(height, width, 3)`` uint8.
+
+    Decodes only up to it.
     """
     media = configure_mediapy()
     last = None

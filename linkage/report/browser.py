@@ -250,8 +250,10 @@ def _events(events: list[dict[str, Any]]) -> dict[str, list]:
 
 
 def problems(seen: dict[str, Any]) -> list[str]:
-    """What is wrong with a page :func:`check_page` saw: images not loaded, videos without a
-    duration, console errors, uncaught exceptions, failed requests (empty: all well).
+    """What is wrong with a page :func:`check_page` saw (empty: all well).
+
+    Images not loaded, videos without a duration, console errors, uncaught exceptions, failed
+    requests.
     """
     out = [f"image {i['src']} did not load (naturalWidth {i['naturalWidth']})"
            for i in seen["images"] if not i["naturalWidth"] > 0]

@@ -34,8 +34,10 @@ def _versions() -> dict[str, str]:
 def results_dict(sections: list[Section], res: Resolution, *, wall_s: float, started: str,
                  complete: bool, cache: ResultCache | None = None,
                  sweeps: dict[str, int] | None = None) -> dict[str, Any]:
-    """Everything the report measured, JSON-ready: per section and item the status, figures,
-    table rows and numbers; ``numbers`` maps each item key to its numbers.
+    """Everything the report measured, JSON-ready.
+
+    Per section and item the status, figures, table rows and numbers; ``numbers`` maps each item
+    key to its numbers.
     """
     from linkage.jsonutil import jsonable
 
@@ -91,8 +93,9 @@ def _previous(outp: Path, res: Resolution, keep: set[str]) -> dict[str, Section]
 
 def wall_text(wall_s: float, complete: bool, cache: ResultCache | None = None,
               sweeps: dict[str, int] | None = None) -> str:
-    """The page's "wall time": seconds, and how much of the run was read back from an earlier one
-    (``.cache/`` entries and stored sweep points of ``data/``).
+    """The page's "wall time": seconds, and how much of the run was read back from an earlier one.
+
+    Read back: ``.cache/`` entries and stored sweep points of ``data/``.
     """
     text = f"{wall_s:.0f} s"
     hits = len(cache.hits) if cache is not None else 0

@@ -121,3 +121,28 @@ def angle_verdict(phi_min_deg: float, q001_deg: float) -> str:
     if q001_deg < 2.0:
         return "reaches zero"
     return "close to zero"
+
+
+def quantile_error(phi: np.ndarray, q: float, blocks: int = 20, n_boot: int = 400,
+                   seed: int = 0) -> tuple[float, float]:
+    """The ``q`` quantile of the series ``phi`` (m,) and its standard error by a block bootstrap.
+
+    The series is cut into ``blocks`` contiguous blocks (consecutive angles along a trajectory are
+    correlated; blocks much longer than the correlation time are nearly independent) and the blocks
+    are resampled with replacement ``n_boot`` times with a fixed ``seed``; the error is the standard
+    deviation of the resampled quantiles. NaN error for fewer than ``2 blocks`` samples.
+    """
+    x = np.asarray(phi, dtype=float).ravel()
+    if x.size == 0 or not 0.0 <= q <= 1.0:
+        raise ValueError(f"quantile_error needs a non-empty series and 0 <= q <= 1, got {x.size} "
+                         f"samples and q = {q!r}")
+    est = float(np.quantile(x, q))
+    if x.size < 2 * blocks:
+        return est, float("nan")
+    parts = np.array_split(x, blocks)
+    rng = np.random.default_rng(seed)
+    reps = np.empty(n_boot)
+    for i in range(n_boot):
+        pick = rng.integers(0, blocks, blocks)
+        reps[i] = np.quantile(np.concatenate([parts[j] for j in pick]), q)
+    return est, float(np.std(reps, ddof=1))

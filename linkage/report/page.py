@@ -223,8 +223,9 @@ def render_html(sections: list[Section], meta: dict[str, Any]) -> str:
 
 
 def missing_figures(sections: list[Section], root: str | os.PathLike) -> list[str]:
-    """Figure paths of ``sections`` (relative to ``root``) whose PNG or SVG file does not exist,
-    and video paths whose file does not exist.
+    """Figure and video paths of ``sections`` (relative to ``root``) whose files do not exist.
+
+    A figure is listed when its PNG or SVG file does not exist, a video when its file does not.
     """
     root = Path(root)
     return [f for s in sections for f in s.figures()

@@ -333,9 +333,11 @@ def check_no_partial_files(run: CliRun) -> None:
 
 def check_cli_case(run: CliRun, cmd: str, names, *, outputs=(), required=(),
                    allow_rc=(0, 2)) -> dict | None:
-    """The property of one CLI case: success (exit 0, one JSON object with finite numbers, ``steps``
-    >= 1 where reported, ``required`` keys finite, ``outputs`` complete) or a clean refusal (exit 2,
-    :func:`check_refusal`); never a traceback, never past the budget. Returns the JSON on success.
+    """The property of one CLI case: success or a clean refusal; returns the JSON on success.
+
+    Success: exit 0, one JSON object with finite numbers, ``steps`` >= 1 where reported,
+    ``required`` keys finite, ``outputs`` complete. Clean refusal: exit 2, :func:`check_refusal`.
+    Never a traceback, never past the budget.
     """
     assert not run.timed_out, f"ran past its time budget\n{run.describe()}"
     assert not run.escaped, f"an exception escaped main()\n{run.describe()}"

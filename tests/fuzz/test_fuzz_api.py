@@ -1,5 +1,7 @@
-"""Fuzz the Python API: ``make_system`` for every system, ``advance``, and the public functions of
-``linkage.geometry``, with drawn values (valid, extreme, non-finite, of the wrong type).
+"""Fuzz the Python API with drawn values (valid, extreme, non-finite, of the wrong type).
+
+Fuzzed: ``make_system`` for every system, ``advance``, and the public functions of
+``linkage.geometry``.
 
 Property of every call: it raises ``ValueError``/``TypeError`` whose message names an argument
 that was given (or the parameter a default clashes with), or it returns finite numbers of the
@@ -261,8 +263,9 @@ def test_advance_twin(x, t, dt, n):
 @pytest.mark.parametrize("name", SYSTEMS)
 @pytest.mark.parametrize("n", [2**63, 10**30, 10**400])
 def test_huge_step_count_refused_fast(name, n):
-    """A step count beyond int64 is refused at once, naming nsteps (it used to wrap to 0 steps, or
-    fail in numba's typing).
+    """A step count beyond int64 is refused at once, naming nsteps.
+
+    It used to wrap to 0 steps, or fail in numba's typing.
     """
     s = built(name)
     x = s.initial_state(0)
@@ -283,8 +286,9 @@ def test_twin_huge_dt_refused_fast():
 @pytest.mark.parametrize("name", ["hinge", "circuit", "twin"])
 @pytest.mark.parametrize("t", [float("nan"), float("inf"), "0", None])
 def test_time_must_be_finite(name, t):
-    """T is checked like dt and nsteps (it reached the kernels: NaN then blamed dt, '0' gave
-    float()'s message).
+    """T is checked like dt and nsteps.
+
+    It reached the kernels: NaN then blamed dt, '0' gave float()'s message.
     """
     s = built(name)
     with pytest.raises(ERRORS, match=r"\bt\b"):
@@ -301,7 +305,9 @@ def test_initial_state_seed_named(name, seed):
 @pytest.mark.parametrize("name", ["geodesic", "twin"])
 @pytest.mark.parametrize("W", [1e300, 1e20, 1e-310])
 def test_kinetic_energy_range(name, W):
-    """W beyond 1e12 made initial_state's own state fail advance's input check ('x is off the
+    """An extreme W is refused, naming W.
+
+    W beyond 1e12 made initial_state's own state fail advance's input check ('x is off the
     constraint'), below ~1e-309 an infinite default step ('dt must be ...').
     """
     kw = {"torque": "none"} if name == "twin" else {}

@@ -60,8 +60,9 @@ def choice(values, bad=("bogus", "", "NONE")):
 
 
 def paths(ext: str):
-    """(valid, invalid) output paths with extension ``ext``: under a file, under a missing folder,
-    the wrong extension, an existing folder, empty.
+    """(valid, invalid) output paths with extension ``ext``.
+
+    Invalid: under a file, under a missing folder, the wrong extension, an existing folder, empty.
     """
     valid = st.sampled_from([f"out{ext}", f"{FIXTURE_DIR}/out{ext}"])
     invalid = st.sampled_from([f"missing/out{ext}", f"{FIXTURE_FILE}/out{ext}", f"{FIXTURE_FILE}/deep/out{ext}",
@@ -234,8 +235,9 @@ BUDGET = {"simulate": 20.0, "lyapunov": 20.0, "angles": 20.0, "geometry": 20.0,
 
 @st.composite
 def argv_for(draw, cmd: str, *, min_invalid: int = 0, max_opts: int = 4):
-    """(argv, outputs {flag: value}) for ``linkage CMD``: the baseline, then up to ``max_opts``
-    drawn options, each valid or invalid (at least ``min_invalid`` invalid).
+    """(argv, outputs {flag: value}) for ``linkage CMD``: the baseline, then drawn options.
+
+    Up to ``max_opts`` drawn options, each valid or invalid (at least ``min_invalid`` invalid).
     """
     spec = SPECS[cmd]
     valued = sorted(f for f, e in spec["opts"].items() if e is not None)
@@ -281,8 +283,9 @@ def _names(argv) -> set[str]:
 
 
 def _outputs(cmd: str, argv, chosen) -> tuple[list[str], dict[str, str]]:
-    """The output files (relative to the run's folder) a success must have written, and the
-    output folders with the file they must hold.
+    """The output files a success must have written, and the output folders with their files.
+
+    Files relative to the run's folder; each folder with the file it must hold.
     """
     spec = SPECS[cmd]
     files = []
@@ -327,9 +330,10 @@ def check_case(cmd: str, argv, chosen) -> None:
 
 @pytest.fixture(scope="module", autouse=True)
 def _warm_kernels(tmp_path_factory):
-    """Compile (or load) the kernels the commands run, once, outside the cases' time budgets: in a
-    fresh checkout numba's cache is empty and the first Lyapunov or angle run compiles for tens of
-    seconds, which is set-up, not the case's own time.
+    """Compile (or load) the kernels the commands run, once, outside the cases' time budgets.
+
+    In a fresh checkout numba's cache is empty and the first Lyapunov or angle run compiles for
+    tens of seconds, which is set-up, not the case's own time.
     """
     import os
 

@@ -27,8 +27,10 @@ def rho_raw(theta, r):
 
 
 def eq11(theta, r, R):
-    """Left side of eq. (11), [(abc)^2 / 4R^2 - (b x c)^2], from the pin coordinates (10) with
-    erratum 1; a polynomial in r, so r may be complex (complex-step derivative).
+    """Left side of eq. (11), [(abc)^2 / 4R^2 - (b x c)^2], from the pin coordinates (10).
+
+    The pin coordinates are taken with erratum 1. A polynomial in r, so r may be complex
+    (complex-step derivative).
     """
     t = np.asarray(theta, float)
     c = np.exp(2j * np.pi * np.arange(3) / 3)

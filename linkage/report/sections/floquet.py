@@ -19,15 +19,17 @@ MU_C_XTOL = 1e-9
 
 
 def mu_c_closed_form(nu: float) -> float:
-    """The mu where the uniform rotation of (21) turns stable: the real co-rotating eigenvalue
-    vanishes where 4 mu^2 + mu / nu = 3/2 (docs/analysis.md).
+    """The mu where the uniform rotation of (21) turns stable.
+
+    The real co-rotating eigenvalue vanishes where 4 mu^2 + mu / nu = 3/2 (docs/analysis.md).
     """
     return (-1.0 / nu + math.sqrt(1.0 / nu**2 + 24.0)) / 8.0
 
 
 def uniform_rotation(mu: float, nu: float):
-    """The potential model (21) and its uniform rotation theta_k = phi - 2 pi k / 3, |theta_dot_k| =
-    sqrt(mu / nu): ``(system, x0 (6,), period)``.
+    """The potential model (21) and its uniform rotation: ``(system, x0 (6,), period)``.
+
+    The rotation is theta_k = phi - 2 pi k / 3, |theta_dot_k| = sqrt(mu / nu).
     """
     from linkage.registry import make_system
 
@@ -67,9 +69,10 @@ def floquet_task(ctx: Context, mus: tuple[float, ...]) -> dict[str, Any]:
 
 
 def floquet_item(ctx: Context, lyap: dict[str, Any] | None = None) -> Item:
-    """The item 'end of chaos of (21): mu_c', with its figure: the Floquet exponents of the uniform
-    rotation against mu, and the largest Lyapunov exponent of (21) (``lyap``: ``{"mu", "lambda1"}``
-    from Fig. 13's sweep) beside them.
+    """The item 'end of chaos of (21): mu_c', with its figure.
+
+    The figure: the Floquet exponents of the uniform rotation against mu, and the largest Lyapunov
+    exponent of (21) (``lyap``: ``{"mu", "lambda1"}`` from Fig. 13's sweep) beside them.
     """
     it = Item("floquet", "End of chaos of (21): the Floquet exponents of the uniform rotation, μ_c",
               "Figs. 12, 13: chaos up to μ ≈ 0.54, then a regular regime (a limit cycle); the paper "

@@ -10,7 +10,13 @@ import numpy as np
 from linkage.report import config as C
 from linkage.report import figures as F
 from linkage.report import tasks as T
-from linkage.report.measures import angle_verdict, classify, cycle_onset, transition_mu
+from linkage.report.measures import (
+    angle_verdict,
+    classify,
+    cycle_onset,
+    quantile_error,
+    transition_mu,
+)
 from linkage.report.page import Item, Row, Section
 from linkage.report.sections.common import CIRC, HINGE_ENERGY, HINGE_SELF, POT, TWIN_DT, twin_failed
 from linkage.report.sections.floquet import floquet_item, floquet_task
@@ -315,6 +321,14 @@ def _signature_row(L: np.ndarray, err: np.ndarray, mus, paper: str, want: tuple[
 # =================================================================== Figs. 5, 9, 14, 24
 
 
+def _quantile_errors(phi) -> dict[str, float]:
+    """Block-bootstrap standard errors (degrees) of the 0.1 % and 1 % quantiles of the angles ``phi`` (rad)."""
+    out = {}
+    for key, q in (("phi_q001_err_deg", 0.001), ("phi_q01_err_deg", 0.01)):
+        out[key] = math.degrees(quantile_error(phi, q)[1])
+    return out
+
+
 def angle_histograms(ctx: Context) -> Section:
     """Histograms of the angles between stable and unstable subspaces (Figs. 5, 9, 14, 24)."""
     r = ctx.res
@@ -355,12 +369,16 @@ def angle_histograms(ctx: Context) -> Section:
             panels.append((label, a["phi"]))
             dmin, dq = math.degrees(a["phi_min"]), math.degrees(a["phi_q001"])
             it.numbers[label] = {"phi_min_deg": dmin, "phi_q001_deg": dq,
+                                 **_quantile_errors(a["phi"]),
                                  "phi_q01_deg": math.degrees(a["phi_q01"]),
                                  "phi_median_deg": math.degrees(a["phi_median"]), "n": int(a["n"]),
                                  "lambda1_forward": a["lambda1_forward"],
                                  "lambda1_adjoint": a["lambda1_adjoint"], "verdict": angle_verdict(dmin, dq)}
-            it.rows.append(Row(label, want, f"min {dmin:.1f}°, 1 % quantile "
-                               f"{math.degrees(a['phi_q01']):.1f}°, median {math.degrees(a['phi_median']):.1f}°",
+            num = it.numbers[label]
+            it.rows.append(Row(label, want, f"min {dmin:.1f}°, 0.1 % quantile {dq:.2f} ± "
+                               f"{num['phi_q001_err_deg']:.2f}°, 1 % quantile "
+                               f"{math.degrees(a['phi_q01']):.2f} ± {num['phi_q01_err_deg']:.2f}°, "
+                               f"median {math.degrees(a['phi_median']):.1f}°",
                                f"{angle_verdict(dmin, dq)} ({int(a['n'])} angles)"))
         if key == "fig09" and r.twin_angle_T > 0:
             label = "MuJoCo twin, μ = 0.06"
@@ -371,6 +389,7 @@ def angle_histograms(ctx: Context) -> Section:
                 panels.append((label, a["phi"]))
                 dmin, dq = math.degrees(a["phi_min"]), math.degrees(a["phi_q001"])
                 it.numbers[label] = {"phi_min_deg": dmin, "phi_q001_deg": dq, "n": int(a["n"]),
+                                     **_quantile_errors(a["phi"]),
                                      "phi_median_deg": math.degrees(a["phi_median"]),
                                      "verdict": angle_verdict(dmin, dq)}
                 it.rows.append(Row(label, "(the paper has no twin)",

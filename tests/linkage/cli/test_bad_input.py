@@ -1,5 +1,7 @@
-"""The command line refuses bad input cleanly (issue 12): exit status 2, one line on stderr that
-names the option and says how to fix it, before any work is done, and no file left behind.
+"""The command line refuses bad input cleanly (issue 12).
+
+Exit status 2, one line on stderr that names the option and says how to fix it, before any work
+is done, and no file left behind.
 """
 
 from __future__ import annotations
@@ -24,8 +26,10 @@ def _main(argv: list[str]) -> int:
 
 
 def refused(cap, argv: list[str], *needles: str) -> str:
-    """Run ``argv``; assert exit status 2, nothing on stdout and exactly one line on stderr that
-    contains every needle; return that line.
+    """Run ``argv``, assert that it is refused cleanly, and return its line on stderr.
+
+    Asserts exit status 2, nothing on stdout and exactly one line on stderr that contains every
+    needle.
     """
     rc = _main(argv)
     out = cap.readouterr()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from linkage.report.measures import (
     angle_verdict,
@@ -94,3 +95,37 @@ def test_angle_verdict():
     assert angle_verdict(10.0, 12.0) == "separated from zero"
     assert angle_verdict(0.1, 0.5) == "reaches zero"
     assert angle_verdict(3.0, 4.0) == "close to zero"
+
+
+def test_quantile_error_matches_the_spread_of_independent_samples():
+    """Block bootstrap on iid uniforms: the error of the 1 % quantile is the sampling spread.
+
+    Analytic ground truth: for n iid U(0, 1) samples the q quantile has standard deviation
+    sqrt(q (1 - q) / n) (0.00157 at q = 0.01, n = 4000); the bootstrap estimate of one series is
+    itself noisy, so the mean over 20 series must lie within 25 % of it.
+    """
+    import numpy as np
+
+    from linkage.report.measures import quantile_error
+
+    rng = np.random.default_rng(3)
+    n, q = 4000, 0.01
+    errs = [quantile_error(rng.uniform(0, 1, n), q)[1] for _ in range(20)]
+    exact = (q * (1 - q) / n) ** 0.5
+    assert abs(np.mean(errs) / exact - 1) < 0.25
+    est, err = quantile_error(np.linspace(0, 1, 10), 0.5)
+    assert est == 0.5 and np.isnan(err)  # too short for 20 blocks
+    with pytest.raises(ValueError, match="non-empty"):
+        quantile_error(np.array([]), 0.1)
+
+
+def test_quantile_error_grows_with_correlation():
+    """A series repeated in runs of 50 (strongly correlated) has a larger error than the iid one."""
+    import numpy as np
+
+    from linkage.report.measures import quantile_error
+
+    rng = np.random.default_rng(4)
+    iid = rng.uniform(0, 1, 4000)
+    runs = np.repeat(rng.uniform(0, 1, 80), 50)
+    assert quantile_error(runs, 0.05)[1] > 2 * quantile_error(iid, 0.05)[1]

@@ -1,0 +1,218 @@
+"""The measured numbers of the README and the docs, written from the results files in ``docs/results/``.
+
+Every block of Markdown between ``<!-- numbers:NAME -->`` and ``<!-- /numbers:NAME -->`` is the
+output of the generator ``NAME`` below, which reads only files in ``docs/results/``. Usage::
+
+    .venv/bin/python scripts/docnumbers.py --from-report report   # take the numbers of a report run
+    .venv/bin/python scripts/docnumbers.py --write                # rewrite every block
+    .venv/bin/python scripts/docnumbers.py --check                # exit 1 if a block is stale
+
+``tests/test_docnumbers.py`` runs the check, so a table that disagrees with its results fails.
+Formatting stored numbers is deterministic, so the check compares text; the numbers themselves were
+computed once, by the run that wrote the results file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "docs" / "results"
+#: The files whose blocks are generated.
+DOCUMENTS = ("README.md", "docs/report.md", "docs/robustness.md", "docs/electronic.md",
+             "docs/compare.md", "docs/benchmarks.md", "docs/massive.md", "docs/systems.md")
+BLOCK = re.compile(r"(<!-- numbers:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /numbers:(?P=name) -->)",
+                   re.S)
+#: The report's results that the docs quote (``results.json`` -> ``docs/results/report_quick.json``).
+REPORT_KEYS = ("lyap_stated", "fig05", "fig07", "fig09", "fig12", "fig13", "fig14", "fig24", "floquet")
+
+
+def load(name: str) -> dict:
+    """The results file ``docs/results/NAME.json``; ``FileNotFoundError`` naming how to make it."""
+    path = RESULTS / f"{name}.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path.relative_to(ROOT)} is missing: run the command that writes it "
+                                f"(see the docstring of scripts/docnumbers.py)")
+    return json.loads(path.read_text())
+
+
+def pm(x: float, err: float, digits: int | None = None) -> str:
+    """``x ± err`` rounded to the error's first two significant digits (or ``digits`` decimals)."""
+    if not math.isfinite(err) or err <= 0:
+        raise ValueError(f"a measured number needs a positive finite error bar, got {x} ± {err}")
+    if digits is None or err < 0.5 * 10.0 ** -digits:
+        if digits is not None and abs(x) < 10.0 ** -digits:  # zero at this precision: say how small
+            return f"{x:.1e} ± {err:.1e}".replace("-", "−")
+        if digits is not None:  # the error is far below the digits shown: give its size
+            return f"{x:.{digits}f} ± {err:.0e}".replace("-", "−")
+        digits = max(0, 1 - math.floor(math.log10(err)))
+    return f"{x:.{digits}f} ± {err:.{digits}f}".replace("-", "−")
+
+
+def _num(x: float, digits: int) -> str:
+    return f"{x:.{digits}f}".replace("-", "−")
+
+
+def _angles(rep: dict, groups: tuple[str, ...]) -> list[tuple[str, dict]]:
+    out = []
+    for g in groups:
+        for label, v in rep["numbers"][g].items():
+            if isinstance(v, dict) and "phi_q001_deg" in v and "twin" not in label.lower():
+                out.append((label, v))
+    return out
+
+
+def _range(rows: list[tuple[str, dict]], key: str = "phi_q001") -> str:
+    lo = min(rows, key=lambda r: r[1][f"{key}_deg"])[1]
+    hi = max(rows, key=lambda r: r[1][f"{key}_deg"])[1]
+    return f"{pm(lo[f'{key}_deg'], lo[f'{key}_err_deg'], 1)}° to {pm(hi[f'{key}_deg'], hi[f'{key}_err_deg'], 1)}°"
+
+
+def report_findings() -> str:
+    """The README's table "What the report finds", from the quick report."""
+    rep = load("report_quick")
+    n = rep["numbers"]
+    geo, en = n["lyap_stated"]["geodesic"], n["lyap_stated"]["energy_law"]
+    twin = n["lyap_stated"].get("twin_geodesic")
+    exps = ", ".join(pm(x, e, 3) for x, e in zip(en["exponents"], en["stderr"], strict=True))
+    f07h, f07t = n["fig07"]["hinge"], n["fig07"]["twin"]
+    i_h, i_t = f07h["mu"].index(0.06), f07t["mu"].index(0.06)
+    hyp = _angles(rep, ("fig05", "fig09"))
+    low = [r for r in _angles(rep, ("fig14", "fig24")) if r[1]["verdict"] == "reaches zero"]
+    rows = [
+        "| | paper | measured |",
+        "|---|---|---|",
+        f"| κ = λ1/√W, geodesic flow (8) at W = {geo['W']:g} | 0.70 | {pm(geo['kappa'], geo['kappa_err'], 3)} "
+        f"(T = {geo['T']:g})" + (f"; the twin: {pm(twin['kappa'], twin['kappa_err'], 3)} (T = {twin['T']:g})"
+                                 if twin else "") + " |",
+        f"| exponents of (16) at μ = {en['mu']:g}, ν = 1.5 | κ√W, 0, −κ√W, −2μ = "
+        + ", ".join(_num(x, 2) for x in en["stated"]) + f" | {exps} |",
+        f"| end of chaos of the potential model (21) | μ ≈ 0.54 | μ_c = {n['floquet']['mu_c']:.6f} from the "
+        f"Floquet exponents of the uniform rotation (closed form 4μ² + μ/ν = 3/2: "
+        f"{n['floquet']['mu_c_closed_form']:.6f}); λ1 of Fig. 13 falls below {n['fig13']['transition_threshold']:g} "
+        f"at μ = {n['fig13']['transition_mu']:g} (grid step {_step(rep['resolution']['lyap_mu_potential']):g}) |",
+        f"| twin beside (19): ⟨W⟩ at μ = 0.06 | — | {pm(f07t['W_mean'][i_t], f07t['W_mean_err'][i_t], 4)} "
+        f"(hinge model {pm(f07h['W_mean'][i_h], f07h['W_mean_err'][i_h], 4)}) |",
+        f"| angle histograms of the hinge models (16), (19) | away from zero | 0.1 % quantile of φ from "
+        f"{_range(hyp)} ({len(hyp)} cases) |",
+        f"| potential (21) at μ = 0.39, circuits at μ = 0.4544 | reach zero | 0.1 % quantile of φ from "
+        f"{_range(low)} ({len(low)} cases) |",
+    ]
+    return "\n".join(rows) + "\n"
+
+
+def _step(values: list[float]) -> float:
+    return round(values[1] - values[0], 12)
+
+
+def report_time() -> str:
+    """The quick report's wall time and machine."""
+    rep = load("report_quick")
+    mins = rep["wall_s"] / 60.0
+    hits = rep.get("cache", {}).get("hits", 0)
+    cold = "from a cold cache" if hits == 0 else f"with {hits} results read from an earlier run's cache"
+    return (f"The quick report of this table took {mins:.1f} min of wall time {cold} on "
+            f"{rep['cpu_count']} cores ({rep['started'][:10]}, mujoco {rep['versions'].get('mujoco', '?')}).\n")
+
+
+def report_angles() -> str:
+    """The docs/report.md table of every angle histogram's quantiles, with block-bootstrap errors."""
+    rep = load("report_quick")
+    rows = ["| case | n | min φ | 0.1 % quantile | 1 % quantile | median | reading |",
+            "|---|---|---|---|---|---|---|"]
+    for g in ("fig05", "fig09", "fig14", "fig24"):
+        for label, v in rep["numbers"][g].items():
+            if not (isinstance(v, dict) and "phi_q001_deg" in v):
+                continue
+            q01 = (pm(v["phi_q01_deg"], v["phi_q01_err_deg"], 2) + "°") if "phi_q01_deg" in v else "—"
+            rows.append(f"| {g[:3].title()}. {int(g[3:])}: {label} | {v['n']} | {v['phi_min_deg']:.2f}° | "
+                        f"{pm(v['phi_q001_deg'], v['phi_q001_err_deg'], 2)}° | {q01} | "
+                        f"{v['phi_median_deg']:.1f}° | {v['verdict']} |")
+    return "\n".join(rows) + "\n"
+
+
+#: Every generator, by block name.
+GENERATORS: dict[str, Callable[[], str]] = {
+    "report-findings": report_findings,
+    "report-time": report_time,
+    "report-angles": report_angles,
+}
+
+
+def render(text: str) -> tuple[str, list[str]]:
+    """``text`` with every block regenerated, and the names of the blocks that changed."""
+    changed: list[str] = []
+
+    def sub(m: re.Match) -> str:
+        name = m["name"]
+        if name not in GENERATORS:
+            raise KeyError(f"unknown numbers block {name!r}: add a generator to scripts/docnumbers.py "
+                           f"(known: {', '.join(GENERATORS)})")
+        body = GENERATORS[name]()
+        if body != m["body"]:
+            changed.append(name)
+        return m.group(1) + body + m.group(4)
+
+    return BLOCK.sub(sub, text), changed
+
+
+def blocks_used() -> dict[str, list[str]]:
+    """For each generator, the documents that carry its block."""
+    used: dict[str, list[str]] = {k: [] for k in GENERATORS}
+    for doc in DOCUMENTS:
+        path = ROOT / doc
+        if path.is_file():
+            for m in BLOCK.finditer(path.read_text()):
+                used.setdefault(m["name"], []).append(doc)
+    return used
+
+
+def from_report(folder: Path) -> Path:
+    """Copy the quoted numbers of a report run (``folder/results.json``) to ``docs/results/``."""
+    res = json.loads((folder / "results.json").read_text())
+    if not res.get("complete"):
+        raise SystemExit(f"{folder}/results.json is from an incomplete run: rerun the report")
+    out = {k: res[k] for k in ("format", "resolution", "started", "wall_s", "cpu_count", "versions", "cache")}
+    out["numbers"] = {k: res["numbers"][k] for k in REPORT_KEYS if k in res["numbers"]}
+    name = f"report_{res['resolution']['name']}"
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    path = RESULTS / f"{name}.json"
+    path.write_text(json.dumps(out, indent=1, ensure_ascii=False) + "\n")
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The command line (see the module docstring)."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    g = ap.add_mutually_exclusive_group(required=True)
+    g.add_argument("--write", action="store_true", help="rewrite every generated block")
+    g.add_argument("--check", action="store_true", help="exit 1 if a block differs from its results")
+    g.add_argument("--from-report", type=Path, metavar="DIR", help="copy a report's numbers, then write")
+    a = ap.parse_args(argv)
+    if a.from_report:
+        print(f"wrote {from_report(a.from_report).relative_to(ROOT)}")
+    stale = []
+    for doc in DOCUMENTS:
+        path = ROOT / doc
+        if not path.is_file():
+            continue
+        text, changed = render(path.read_text())
+        if changed:
+            stale.append(f"{doc}: {', '.join(changed)}")
+            if not a.check:
+                path.write_text(text)
+    if a.check and stale:
+        print("stale generated numbers (run scripts/docnumbers.py --write):\n  " + "\n  ".join(stale))
+        return 1
+    print("\n".join(f"rewrote {s}" for s in stale) if stale and not a.check else "all blocks up to date")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
