@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from analysis.backward import checkpointed_passes, optimal_checkpoint, plan_intervals
+from analysis.fast import FAST_CHECKPOINT, adjoint_backward, complete_frame, fast_qr, run_qr
 from analysis.system import System, check_system, settle
 from analysis.tangent import TangentMap, check_duration, check_interval
 
@@ -133,8 +134,13 @@ def hyperbolicity_angles(
     recorded angles. transient : state-only time first. forward_transient / backward_transient :
     alignment of v at the start and of u at the end, not recorded (default ``min(0.1 T, 100)``
     each). physical : physical tangent space (p x p maps) or the full n-space. checkpoint :
-    intervals per recomputed segment (default: memory-optimal, see the module docstring; ``K``
-    stores everything). seed : initial state and the random initial vectors.
+    intervals per recomputed segment (default: memory-optimal, see the module docstring, and
+    at least 1024 on the fast path; ``K`` stores everything). seed : initial state and the random initial vectors.
+
+    A system with the compiled loop ``tangent_qr`` runs both passes through it
+    (:mod:`analysis.fast`): the forward vector as a one-column frame, each replayed segment as a
+    full frame led by the stored forward vector, the adjoint as frame coordinates iterated by the
+    segment's triangles; the same angles as the generic loop to round-off.
     """
     system = check_system(system)
     Kf, Km, Kb = plan_intervals(dt, every, T, forward_transient, backward_transient)
@@ -143,6 +149,8 @@ def hyperbolicity_angles(
     tm = TangentMap(system, physical=physical)
     q, n = tm.q, system.dim
     C = default_checkpoint(K, n, q) if checkpoint is None else check_interval("checkpoint", checkpoint)
+    if checkpoint is None and fast_qr(system) is not None:  # fewer, longer compiled calls
+        C = max(C, FAST_CHECKPOINT)
     C = min(C, K)
     tau = dt * every
     t_start = time.perf_counter()
@@ -154,6 +162,10 @@ def hyperbolicity_angles(
     v /= np.linalg.norm(v)
     u = rng.standard_normal(q)
     u /= np.linalg.norm(u)
+    fn = fast_qr(system)
+    if fn is not None:
+        return _fast_angles(fn, system, tm, x, t_orbit, v, u, dt=dt, every=every, Kf=Kf, Km=Km, Kb=Kb,
+                            C=C, progress=progress, t_start=t_start)
     phi = np.empty(Km)
     A = np.empty((C, q, q))  # one segment's matrices A_k
     V = np.empty((C, q))     # and forward vectors v_k
@@ -188,6 +200,68 @@ def hyperbolicity_angles(
     mem = ncp * (n + q + 1) + C * (q * q + q) + 2 * Km
     return AngleResult(
         t=t_phi, phi=phi, stats=angle_statistics(phi), physical=tm.physical,
+        lambda1_forward=logf / (Km * tau), lambda1_adjoint=logb / (Km * tau), checkpoint=C,
+        n_checkpoints=ncp, memory_floats=int(mem), dt=float(dt), every=int(every), T=Km * tau,
+        forward_transient=Kf * tau, backward_transient=Kb * tau,
+        wall_s=time.perf_counter() - t_start, system=getattr(system, "name", "?"),
+        params=dict(getattr(system, "params", {})),
+    )
+
+
+def _fast_angles(fn, system: System, tm: TangentMap, x: np.ndarray, t_orbit: float, v: np.ndarray,
+                 u: np.ndarray, *, dt: float, every: int, Kf: int, Km: int, Kb: int, C: int, progress,
+                 t_start: float) -> AngleResult:
+    """:func:`hyperbolicity_angles` through the system's compiled ``tangent_qr`` (state coordinates)."""
+    K = Kf + Km + Kb
+    q, n = tm.q, system.dim
+    tau = dt * every
+    phys = tm.physical
+    ncp = (K + C - 1) // C
+    total_work = K + (K - (Kf // C) * C)
+    work = 0
+    cp_x = np.empty((ncp, n))
+    cp_v = np.empty((ncp, n))
+    B = tm.basis(x)
+    vs = (v if B is None else B @ v)[:, None]
+    logf = 0.0
+    for j in range(ncp):  # forward: the unstable vector, one column, a checkpoint per segment
+        k0, m = j * C, min(C, K - j * C)
+        cp_x[j], cp_v[j] = x, vs[:, 0]
+        x, vs, R, _d = run_qr(fn, x, t_orbit + k0 * tau, dt, every, m, vs, phys)
+        lo, hi = max(Kf, k0), min(Kf + Km, k0 + m)
+        if hi > lo:
+            logf += float(np.log(R[lo - k0:hi - k0, 0, 0]).sum())
+        work += m
+        if progress is not None:
+            progress(work, total_work)
+    B = tm.basis(x)
+    u_state = u if B is None else B @ u  # the adjoint at the end, in state coordinates
+    phi = np.empty(Km)
+    logb = 0.0
+    for j in range(ncp - 1, -1, -1):  # backward, newest segment first
+        k0, m = j * C, min(C, K - j * C)
+        if k0 + m <= Kf:
+            break
+        xs = cp_x[j]
+        Bs = tm.basis(xs)
+        cv = cp_v[j] if Bs is None else Bs.T @ cp_v[j]
+        F0 = complete_frame(cv / np.linalg.norm(cv))
+        F0 = F0 if Bs is None else Bs @ F0
+        _x, F1, R, _d = run_qr(fn, xs, t_orbit + k0 * tau, dt, every, m, F0, phys)
+        a, ph, lg = adjoint_backward(R, F1.T @ u_state)
+        u_state = F0 @ a
+        lo, hi = max(Kf, k0), min(Kf + Km, k0 + m)
+        if hi > lo:
+            phi[lo - Kf:hi - Kf] = ph[lo - k0:hi - k0]
+            logb += float(lg[lo - k0:hi - k0].sum())
+        work += m
+        if progress is not None:
+            progress(work, total_work)
+    if progress is not None:
+        progress(total_work, total_work)
+    mem = ncp * (2 * n) + C * (q * q + 2) + 2 * Km
+    return AngleResult(
+        t=t_orbit + (Kf + np.arange(Km)) * tau, phi=phi, stats=angle_statistics(phi), physical=phys,
         lambda1_forward=logf / (Km * tau), lambda1_adjoint=logb / (Km * tau), checkpoint=C,
         n_checkpoints=ncp, memory_floats=int(mem), dt=float(dt), every=int(every), T=Km * tau,
         forward_transient=Kf * tau, backward_transient=Kb * tau,

@@ -23,6 +23,7 @@ import numpy as np
 
 from analysis.angles import angle_statistics
 from analysis.backward import checkpointed_passes, optimal_checkpoint, plan_intervals
+from analysis.fast import FAST_CHECKPOINT, clv_angles, clv_backward, fast_qr, log_diagonal, run_qr
 from analysis.system import System, check_system, settle
 from analysis.tangent import (
     TangentMap,
@@ -158,6 +159,11 @@ def covariant_lyapunov_vectors(
 
     Parameters are those of :func:`analysis.angles.hyperbolicity_angles`, plus ``k`` (number of
     vectors; default all q of the chosen space) and ``store_vectors`` (keep the (M, q, k) vectors).
+
+    A system with the compiled loop ``tangent_qr`` (and ``store_vectors`` False) runs the forward
+    QR and the replays through it and the backward pass compiled (:mod:`analysis.fast`); the
+    angles are computed from the coefficients ``c_k`` (``Q_k`` is an isometry): the same numbers as
+    the generic loop to round-off.
     """
     system = check_system(system)
     Kf, Km, Kb = plan_intervals(dt, every, T, forward_transient, backward_transient)
@@ -171,6 +177,8 @@ def covariant_lyapunov_vectors(
     m = int(m)
     if checkpoint is None:
         C = optimal_checkpoint(K, n + q * m, q * m + m * m)
+        if fast_qr(system, store_vectors=store_vectors) is not None:  # fewer, longer compiled calls
+            C = min(K, max(C, FAST_CHECKPOINT))
     else:
         C = min(check_interval("checkpoint", checkpoint), K)
     tau = dt * every
@@ -189,6 +197,18 @@ def covariant_lyapunov_vectors(
     ib = np.array([b for _, b in pairs])
     pair_angles = np.empty((Km, len(pairs)))
     split = np.empty((Km, m - 1))
+    fn = fast_qr(system, store_vectors=store_vectors)
+    if fn is not None:
+        exps = _fast_clv(fn, tm, x, t_orbit, Q, c, dt=dt, every=every, Kf=Kf, Km=Km, K=K, C=C, ia=ia,
+                         ib=ib, pair_angles=pair_angles, split=split, progress=progress)
+        ncp = (K + C - 1) // C
+        return CLVResult(
+            t=t_orbit + (Kf + np.arange(Km)) * tau, exponents=exps, pairs=pairs,
+            pair_angles=pair_angles, split_angles=split, vectors=None, physical=tm.physical,
+            checkpoint=C, memory_floats=int(ncp * (n + n * m) + C * (2 * m * m + 1)
+                                            + Km * (len(pairs) + m)),
+            dt=float(dt), every=int(every), T=Km * tau, wall_s=time.perf_counter() - t_start,
+            system=getattr(system, "name", "?"), params=dict(getattr(system, "params", {})))
     vecs = np.empty((Km, q, m)) if store_vectors else None
     Qs_buf = np.empty((C, q, m))  # one segment's frames Q_k
     Rs_buf = np.empty((C, m, m))  # and triangles R_k
@@ -232,3 +252,46 @@ def covariant_lyapunov_vectors(
         wall_s=time.perf_counter() - t_start, system=getattr(system, "name", "?"),
         params=dict(getattr(system, "params", {})),
     )
+
+
+def _fast_clv(fn, tm: TangentMap, x: np.ndarray, t_orbit: float, Q: np.ndarray, c: np.ndarray, *,
+              dt: float, every: int, Kf: int, Km: int, K: int, C: int, ia: np.ndarray, ib: np.ndarray,
+              pair_angles: np.ndarray, split: np.ndarray, progress) -> np.ndarray:
+    """The passes of :func:`covariant_lyapunov_vectors` through ``tangent_qr``; fills the angle arrays, returns the exponents."""
+    tau = dt * every
+    phys = tm.physical
+    m = Q.shape[1]
+    ncp = (K + C - 1) // C
+    total_work = K + (K - (Kf // C) * C)
+    work = 0
+    B = tm.basis(x)
+    V = Q if B is None else B @ Q
+    cp_x = np.empty((ncp, x.shape[0]))
+    cp_V = np.empty((ncp, *V.shape))
+    logsum = np.zeros(m)
+    for j in range(ncp):  # forward: Benettin's QR, the state and frame at every checkpoint
+        k0, mm = j * C, min(C, K - j * C)
+        cp_x[j], cp_V[j] = x, V
+        x, V, R, _d = run_qr(fn, x, t_orbit + k0 * tau, dt, every, mm, V, phys)
+        lo, hi = max(Kf, k0), min(Kf + Km, k0 + mm)
+        if hi > lo:
+            logsum += log_diagonal(R[lo - k0:hi - k0]).sum(axis=0)
+        work += mm
+        if progress is not None:
+            progress(work, total_work)
+    for j in range(ncp - 1, -1, -1):  # backward: the same calls again, then c_k = R_k^-1 c_k+1
+        k0, mm = j * C, min(C, K - j * C)
+        if k0 + mm <= Kf:
+            break
+        _x, _V, R, _d = run_qr(fn, cp_x[j], t_orbit + k0 * tau, dt, every, mm, cp_V[j], phys)
+        cs = np.empty((mm, m, m))
+        c = clv_backward(R, c, cs)
+        lo, hi = max(Kf, k0), min(Kf + Km, k0 + mm)
+        if hi > lo:
+            clv_angles(cs[lo - k0:hi - k0], ia, ib, pair_angles[lo - Kf:hi - Kf], split[lo - Kf:hi - Kf])
+        work += mm
+        if progress is not None:
+            progress(work, total_work)
+    if progress is not None:
+        progress(total_work, total_work)
+    return logsum / (Km * tau)

@@ -45,6 +45,7 @@ class PeriodicOrbit:
 
     @property
     def dt(self) -> float:
+        """Step of the orbit's discretisation (time units)."""
         return self.T / self.nsteps
 
     def sample(self, system: System, nsamples: int = 200) -> np.ndarray:

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from analysis.fast import CHUNK, fast_qr, log_diagonal, run_qr
 from analysis.system import System, check_step, check_system, settle
 from analysis.tangent import LyapunovStepper, check_duration, check_interval
 
@@ -103,6 +104,10 @@ def lyapunov_spectrum(
     record_every : intervals between running estimates (default: about 200 records).
     seed : seeds the initial state and the initial random frame (same seed, same numbers).
     progress : optional callback ``progress(done_intervals, total_intervals)``.
+
+    A system with the compiled loop ``tangent_qr`` (the reduced systems) runs it in chunks of
+    intervals (:mod:`analysis.fast`), with the same frame, orbit and averages as the generic loop
+    of ``advance_tangent`` calls (equal to round-off over times where that stays below the error bars).
     """
     system = check_system(system)
     check_interval("ortho_every", ortho_every)
@@ -127,6 +132,11 @@ def lyapunov_spectrum(
     x, t, n_tr = settle(system, x0, seed, t0, transient, dt)
     st = LyapunovStepper(system, x, dt=dt, ortho_every=ortho_every, k=k, physical=physical, t0=t,
                          seed=seed)
+    fn = fast_qr(system)
+    if fn is not None:
+        return _fast_spectrum(fn, system, st, tangent_transient=float(tangent_transient), nseg=nseg,
+                              per_seg=per_seg, record_every=record_every, progress=progress,
+                              t_start=t_start, transient=n_tr * dt, seed=seed)
     st.run(round(tangent_transient / tau))
     st.reset()
 
@@ -175,4 +185,70 @@ def lyapunov_spectrum(
         mean_divergence=(div_sum / div_n if div_n else None), wall_s=time.perf_counter() - t_start,
         complete=complete, x_final=st.x.copy(), seed=seed, system=getattr(system, "name", "?"),
         params=dict(getattr(system, "params", {})),
+    )
+
+
+def _fast_spectrum(fn, system: System, st: LyapunovStepper, *, tangent_transient: float, nseg: int,
+                   per_seg: int, record_every: int, progress, t_start: float, transient: float,
+                   seed: int | None) -> LyapunovResult:
+    """:func:`lyapunov_spectrum` through the system's compiled ``tangent_qr`` (frame in state coordinates)."""
+    tau, dt, every, kk = st.tau, st.dt, st.ortho_every, st.k
+    x, t = st.x, st.t
+    V = st.vectors.copy()
+    n_tt = round(tangent_transient / tau)
+    if n_tt:
+        x, V, _R, _d = run_qr(fn, x, t, dt, every, n_tt, V, st.physical)
+        t += n_tt * tau
+    has_div = getattr(system, "divergence", None) is not None
+    d0 = float(system.divergence(x, t)) if has_div else 0.0
+    div_sum, div_n = 0.0, 0
+    total = per_seg * nseg
+    seg = np.full((nseg, kk), np.nan)
+    rec_t: list[float] = []
+    rec: list[np.ndarray] = []
+    log_sum = np.zeros(kk)
+    done = 0
+    complete = True
+    try:
+        for s in range(nseg):
+            acc = np.zeros(kk)
+            left = per_seg
+            while left:  # chunks of whole calls; the records are read off each chunk's logs
+                m = min(left, CHUNK)
+                x, V, R, dv = run_qr(fn, x, t, dt, every, m, V, st.physical)
+                t += m * tau
+                logs = log_diagonal(R)
+                acc += logs.sum(axis=0)
+                if has_div:  # trapezoidal average over each interval, as the generic loop
+                    div_sum += 0.5 * (d0 + float(dv[-1])) + float(dv[:-1].sum())
+                    div_n += m
+                    d0 = float(dv[-1])
+                first = record_every - done % record_every  # 1-based index of the first record
+                if first <= m:
+                    cum = log_sum + np.cumsum(logs, axis=0)
+                    for i in range(first - 1, m, record_every):
+                        rec_t.append((done + i + 1) * tau)
+                        rec.append(cum[i] / ((done + i + 1) * tau))
+                log_sum += logs.sum(axis=0)
+                done += m
+                left -= m
+                if progress is not None:
+                    progress(done, total)
+            seg[s] = acc / (per_seg * tau)
+    except KeyboardInterrupt:
+        complete = False
+    finished = seg[~np.isnan(seg).any(axis=1)]
+    exps = finished.mean(axis=0) if len(finished) else (log_sum / (done * tau) if done else
+                                                         np.full(kk, np.nan))
+    with np.errstate(invalid="ignore"):
+        stderr = (finished.std(axis=0, ddof=1) / math.sqrt(len(finished)) if len(finished) >= 2
+                  else np.full(kk, np.nan))
+    return LyapunovResult(
+        exponents=exps, stderr=stderr, segments=finished,
+        running_t=np.array(rec_t), running=np.array(rec).reshape(len(rec), kk),
+        physical=st.physical, T=len(finished) * per_seg * tau, dt=float(dt), ortho_every=int(every),
+        transient=transient, tangent_transient=float(tangent_transient),
+        mean_divergence=(div_sum / div_n if div_n else None), wall_s=time.perf_counter() - t_start,
+        complete=complete, x_final=np.asarray(x, dtype=float).copy(), seed=seed,
+        system=getattr(system, "name", "?"), params=dict(getattr(system, "params", {})),
     )

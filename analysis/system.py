@@ -58,6 +58,15 @@ class System(Protocol):
     default_dt : float
         The step (time units) that tools use when the caller gives none (the command line's
         ``--dt`` default; 0.01 if absent).
+    tangent_qr(x, t, dt, nsteps, nintervals, V, *, physical) -> (x, Q, R, div)
+        The compiled fast path (:mod:`analysis.fast`): ``nintervals`` times ``advance_tangent``
+        over ``nsteps`` steps, then (``physical``: after the orthogonal projection of the columns
+        onto ``span(tangent_basis)`` at the interval's end) the QR factorisation ``V = Q R`` with
+        diag R >= 0 and ``V <- Q``. Returns the state (n,), the frame Q (n, k), the triangles
+        R (nintervals, k, k) and the divergence at each interval's end (nintervals,). It must equal
+        that loop to round-off; ``lyapunov_spectrum``, ``hyperbolicity_angles`` and
+        ``covariant_lyapunov_vectors`` use it when present (the reduced systems), else their
+        generic loop of ``advance_tangent`` calls (the twin, the toy systems).
     """
 
     name: str
@@ -66,17 +75,22 @@ class System(Protocol):
     autonomous: bool
     params: dict[str, Any]
 
-    def initial_state(self, seed: int | None = None) -> np.ndarray: ...
+    def initial_state(self, seed: int | None = None) -> np.ndarray:
+        """A valid state, deterministic in seed."""
 
-    def advance(self, x: np.ndarray, t: float, dt: float, nsteps: int) -> np.ndarray: ...
+    def advance(self, x: np.ndarray, t: float, dt: float, nsteps: int) -> np.ndarray:
+        """The state after nsteps steps."""
 
     def advance_tangent(
         self, x: np.ndarray, t: float, dt: float, nsteps: int, V: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]: ...
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The state and the tangent vectors after nsteps steps."""
 
-    def tangent_basis(self, x: np.ndarray) -> np.ndarray: ...
+    def tangent_basis(self, x: np.ndarray) -> np.ndarray:
+        """Orthonormal basis of the physical tangent space at x."""
 
-    def observe(self, X: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]: ...
+    def observe(self, X: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
+        """Named observables of states X."""
 
 
 _REQUIRED = ("name", "dim", "phys_dim", "autonomous", "params", "initial_state", "advance",

@@ -216,6 +216,7 @@ class LyapunovStepper:
 
     @property
     def physical(self) -> bool:
+        """True if the frame lives in the physical tangent space."""
         return self.tmap.physical
 
     @property

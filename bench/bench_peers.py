@@ -57,6 +57,27 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from peers_rhs import (  # bench/ is no package: found by the path above
+    CONFIRM,
+    angle_error,
+    choose,
+    compile_jitcode,
+    have_sympy,
+    jit_layout,
+    make_jitcode_lyap,
+    peer_field_jac,
+    peer_rhs,
+    qr_pos,
+    random_states,
+    rhs_mismatch,
+    symbolic_field,
+)
+from peers_rhs import write_results as _write_results
+
+__all__ = ["choose", "compile_jitcode", "have_sympy", "jit_layout", "make_jitcode_lyap", "peer_field_jac",
+           "peer_rhs", "random_states", "rhs_mismatch", "symbolic_field"]
 
 CPU = time.process_time
 
@@ -74,168 +95,13 @@ REF_RTOL = 1e-13
 #: RK4 steps per time unit searched (dt = 1/n; the error changes by about 4x from one to the next).
 STEPS = (1, 2, 3, 4, 5, 7, 10, 14, 20, 28, 40, 57, 80, 113, 160, 226, 320, 453, 640, 905, 1280, 1810,
          2560, 3620)
+#: Fixed-step DOP853 steps per time unit searched (dt = 1/n; about 2^8 x from one to the double).
+STEPS_8 = tuple(n for n in STEPS if n <= 160)
 #: rtol = atol searched (half decades, the error changes by about 3x from one to the next).
 RTOLS = tuple(float(f"{10 ** (-k / 2):.3g}") for k in range(4, 26))
-CONFIRM = 2                     # finer grid values that must meet the class too
-
-
-# ------------------------------------------------------------------ the peers' right-hand sides
-
-def peer_field_jac(name: str, mu: float, nu: float):
-    """Numpy field (6,) and analytic Jacobian (6, 6) of case ``name`` as a function of x (6,)."""
-    eye3 = np.eye(3)
-
-    def potential(x):
-        th, w = x[:3], x[3:]
-        s, c = np.sin(th), np.cos(th)
-        G = c.sum()
-        f = np.concatenate([w, (mu - nu * w * w) * w + G * s])
-        J = np.zeros((6, 6))
-        J[:3, 3:] = eye3
-        J[3:, :3] = -np.outer(s, s) + np.diag(G * c)
-        J[3:, 3:] = np.diag(mu - 3.0 * nu * w * w)
-        return f, J
-
-    def hinge(x):
-        # theta_ddot_i = M_i - Lambda sin theta_i,  Lambda = sum_j (w_j^2 cos_j + M_j sin_j) / sum_j sin_j^2
-        th, w = x[:3], x[3:]
-        s, c = np.sin(th), np.cos(th)
-        M = (mu - nu * w * w) * w
-        d = mu - 3.0 * nu * w * w          # dM_i/dw_i
-        S = s @ s
-        lam = (w * w @ c + M @ s) / S
-        f = np.concatenate([w, M - lam * s])
-        dlt = (-w * w * s + M * c - 2.0 * lam * s * c) / S   # dLambda/dtheta
-        dlw = (2.0 * w * c + d * s) / S                      # dLambda/dw
-        J = np.zeros((6, 6))
-        J[:3, 3:] = eye3
-        J[3:, :3] = -np.outer(s, dlt) - np.diag(lam * c)
-        J[3:, 3:] = np.diag(d) - np.outer(s, dlw)
-        return f, J
-
-    return {"potential": potential, "hinge": hinge}[name]
-
-
-def peer_rhs(name: str, mu: float, nu: float):
-    """(state RHS f(t, x), variational RHS f(t, y)) for solve_ivp.
-
-    y = (x, V.ravel()) with the tangent vectors the columns of V (6, 6); dV/dt = J(x) V.
-    """
-    fj = peer_field_jac(name, mu, nu)
-
-    def state(t, x):
-        return fj(x)[0]
-
-    def variational(t, y):
-        f, J = fj(y[:6])
-        return np.concatenate([f, (J @ y[6:].reshape(6, 6)).ravel()])
-
-    return state, variational
-
-
-def jit_layout(f_var):
-    """``f_var`` (V's columns the vectors) on jitcode's layout: tangent vector i at y[6 + 6i: 12 + 6i]."""
-
-    def f(yv):
-        x, V = yv[:6], yv[6:].reshape(6, 6).T
-        out = f_var(0.0, np.concatenate([x, V.ravel()]))
-        return np.concatenate([out[:6], out[6:].reshape(6, 6).T.ravel()])
-
-    return f
-
-
-def symbolic_field(name: str, mu: float, nu: float):
-    """(f_sym, helpers) of case ``name`` for jitcode: the same equations in symengine.
-
-    Helpers (computed once per evaluation by jitcode): the sines and cosines, and G (potential) or
-    the multiplier Lambda (hinge); jitcode_lyap differentiates through them by the chain rule.
-    """
-    import symengine as se
-    from jitcode import y
-
-    th = [y(i) for i in range(3)]
-    w = [y(3 + i) for i in range(3)]
-    s = [se.Symbol(f"sin_theta{i}") for i in range(3)]
-    c = [se.Symbol(f"cos_theta{i}") for i in range(3)]
-    helpers = [(s[i], se.sin(th[i])) for i in range(3)] + [(c[i], se.cos(th[i])) for i in range(3)]
-    M = [(mu - nu * w[i] ** 2) * w[i] for i in range(3)]
-    if name == "potential":
-        G = se.Symbol("G")
-        helpers.append((G, c[0] + c[1] + c[2]))
-        f = w + [M[i] + G * s[i] for i in range(3)]
-    else:
-        lam = se.Symbol("Lambda")
-        helpers.append((lam, sum(w[j] ** 2 * c[j] + M[j] * s[j] for j in range(3))
-                        / sum(s[j] ** 2 for j in range(3))))
-        f = w + [M[i] - lam * s[i] for i in range(3)]
-    return f, helpers
-
-
-def make_jitcode_lyap(name: str, mu: float, nu: float):
-    """An uncompiled jitcode_lyap of case ``name`` with all 6 exponents.
-
-    Symbolic simplification off: it needs sympy, takes 15 s for the potential model and more than 10
-    minutes for the hinge model's multiplier, and made the potential model's code no faster (measured).
-    """
-    from jitcode import jitcode_lyap
-
-    f, helpers = symbolic_field(name, mu, nu)
-    return jitcode_lyap(f, helpers=helpers, n=6, n_lyap=6, simplify=False, verbose=False)
-
-
-def have_sympy() -> bool:
-    try:
-        import sympy  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-def compile_jitcode(ode, cse: bool) -> None:
-    """Generate jitcode's C code (common-subexpression elimination if ``cse``: it needs sympy) and compile it."""
-    ode.generate_f_C(simplify=False, do_cse=cse)
-    ode.compile_C()
-
-
-def random_states(rng: np.random.Generator, m: int, *, min_S: float = 1.0) -> np.ndarray:
-    """M random states (angles uniform, velocities N(0, 0.5^2)) with sum sin^2 theta >= min_S."""
-    out = []
-    while len(out) < m:
-        th = rng.uniform(0.0, 2.0 * math.pi, 3)
-        if np.sum(np.sin(th) ** 2) >= min_S:
-            out.append(np.concatenate([th, rng.normal(0.0, 0.5, 3)]))
-    return np.array(out)
-
-
-def rhs_mismatch(system, f_of_y, states: np.ndarray, rng: np.random.Generator) -> float:
-    """Largest |peer RHS - project| relative to max(1, |value|) over states: field and J @ V (V random 6x6).
-
-    ``f_of_y(y)`` is the peer's RHS on y = (x, tangent vectors in jitcode's layout: vector i at
-    y[6 + 6 i: 12 + 6 i]).
-    """
-    worst = 0.0
-    for x in states:
-        V = rng.normal(size=(6, 6))
-        got = np.asarray(f_of_y(np.concatenate([x, V.T.ravel()])), dtype=float)
-        want = np.concatenate([system.vector_field(x), (system.jacobian(x) @ V).T.ravel()])
-        worst = max(worst, float(np.max(np.abs(got - want) / np.maximum(1.0, np.abs(want)))))
-    return worst
 
 
 # ------------------------------------------------------------------ runs
-
-def angle_error(x: np.ndarray, xr: np.ndarray) -> float:
-    """Max |x - xr| with the angles compared modulo 2 pi (the project wraps angles beyond 4 pi)."""
-    d = x - xr
-    d[:3] = (d[:3] + math.pi) % (2.0 * math.pi) - math.pi
-    return float(np.max(np.abs(d)))
-
-
-def qr_pos(V):
-    Q, R = np.linalg.qr(V)
-    sg = np.where(np.diag(R) < 0, -1.0, 1.0)
-    return Q * sg, np.abs(np.diag(R))
-
 
 class Run:
     """Result of one Lyapunov run: exponents over [0, T], CPU and wall seconds, states at T_ACC."""
@@ -245,6 +111,7 @@ class Run:
 
     @property
     def ms(self):
+        """CPU milliseconds per time unit."""
         return self.cpu / self.T * 1e3
 
 
@@ -253,13 +120,14 @@ def _times(T):
     return sorted({t for t in T_ACC if t <= T} | {T})
 
 
-def run_qr(system, x0, V0, n, T):
-    """The project's compiled loop: tangent_qr with dt = 1/n, QR every TAU (n TAU steps)."""
+def run_qr(system, x0, V0, n, T, scheme="rk4"):
+    """The project's compiled loop: tangent_qr with dt = 1/n (RK4 or fixed-step DOP853), QR every TAU."""
     x, V, t, logs, states = x0, V0, 0.0, np.zeros(V0.shape[1]), {}
     c0, w0 = CPU(), time.perf_counter()
     for b in _times(T):
-        x, V, logR = system.tangent_qr(x, t, 1.0 / n, round(n * TAU), round((b - t) / TAU), V)
-        logs += logR.sum(axis=0)
+        x, V, R, _div = system.tangent_qr(x, t, 1.0 / n, round(n * TAU), round((b - t) / TAU), V,
+                                          scheme=scheme)
+        logs += np.log(np.diagonal(R, axis1=1, axis2=2)).sum(axis=0)
         t = b
         states[b] = x.copy()
     return Run(logs / T, CPU() - c0, time.perf_counter() - w0, T, states)
@@ -317,45 +185,17 @@ def run_scipy(rhs_var, rtol, x0, T):
     return Run(logs / T, CPU() - c0, time.perf_counter() - w0, T, states, extra=f"{nfev / T:.0f} rhs/tu")
 
 
-# ------------------------------------------------------------------ the search
-
-def choose(grid, err_of, targets):
-    """{target: (setting, err at T=10) or None}: the coarsest grid value that, with the next CONFIRM
-    finer ones, has error <= target. Scans coarse to fine and stops once the tightest target is settled.
-    Returns also the errors seen, [(setting, err)].
-    """
-    seen = []
-    out = {}
-    for g in grid:
-        try:
-            e = err_of(g)
-        except Exception:  # a too coarse setting may blow up or fail: counts as not meeting any class
-            e = math.inf
-        seen.append((g, e))
-        for tgt in targets:
-            if tgt in out:
-                continue
-            j = len(seen) - 1 - CONFIRM
-            if j >= 0 and all(se <= tgt for _, se in seen[j:]):
-                # the coarsest start of a run of CONFIRM + 1 values meeting tgt
-                k = j
-                while k > 0 and seen[k - 1][1] <= tgt:
-                    k -= 1
-                out[tgt] = seen[k]
-        if all(t in out for t in targets):
-            break
-    return {t: out.get(t) for t in targets}, seen
-
-
 # ------------------------------------------------------------------ report helpers
 
 def machine_line(tag):
+    """The machine's load average line."""
     la = os.getloadavg()
     ncpu = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     return f"load average ({tag}): {la[0]:.2f} {la[1]:.2f} {la[2]:.2f} (1/5/15 min) on {ncpu} usable CPUs"
 
 
 def cpu_model():
+    """The CPU's model name."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
@@ -366,10 +206,12 @@ def cpu_model():
 
 
 def fmt_lam(lam):
+    """Exponents as a short string."""
     return "[" + " ".join(f"{v:+.3f}" for v in lam) + "]"
 
 
 def fmt_setting(kind, g):
+    """An RK4 step or a tolerance as a short string."""
     return f"dt=1/{g}" if kind == "rk4" else f"rtol={g:.3g}"
 
 
@@ -390,6 +232,7 @@ def jitcode_available():
 # ------------------------------------------------------------------ one case
 
 def bench_case(key, args, have_jit, analysis, make_system, summary):
+    """Search, time and print one case (system) of the bench."""
     from scipy.integrate import solve_ivp
 
     sysname, kw, title = CASES[key]
@@ -443,7 +286,9 @@ def bench_case(key, args, have_jit, analysis, make_system, summary):
         return angle_error(run.states[T_ACC[0]], ref[T_ACC[0]])
 
     # -------- search
-    methods = [("project RK4", "rk4", STEPS, lambda g: err10(run_qr(s, x0, V4, g, T_ACC[0])))]
+    methods = [("project RK4", "rk4", STEPS, lambda g: err10(run_qr(s, x0, V4, g, T_ACC[0]))),
+               ("project DOP853", "rk4", STEPS_8,
+                lambda g: err10(run_qr(s, x0, V4, g, T_ACC[0], scheme="dop853")))]
     if have_jit:
         for integ in ("dop853", "dopri5"):
             methods.append((f"jitcode {integ}", "tol", RTOLS,
@@ -495,6 +340,11 @@ def bench_case(key, args, have_jit, analysis, make_system, summary):
                              lambda n=n: run_qr(s6, x0, np.eye(6), n, T), args.repeat))
             jobs.append(("project lyapunov_spectrum", st,
                          lambda n=n: run_default(analysis, s, x0, n, T), args.repeat))
+        pick = chosen["project DOP853"][1][cls]
+        if pick is not None:
+            n, st = pick[0], fmt_setting("rk4", pick[0])
+            jobs.append((f"project tangent_qr DOP853 (k={V4.shape[1]})", st,
+                         lambda n=n: run_qr(s, x0, V4, n, T, scheme="dop853"), args.repeat))
         for integ in ("dop853", "dopri5") if have_jit else ():
             pick = chosen[f"jitcode {integ}"][1][cls]
             if pick is not None:
@@ -566,6 +416,7 @@ def ratio_table(summary, have_jit):
 
 
 def main(argv=None) -> int:
+    """Run the bench from the command line."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="short runs: T = 200, scipy T = 100, repeat 1")
     ap.add_argument("--T", type=float, default=None, help="length of the timed Lyapunov runs (default 2000)")
@@ -578,7 +429,13 @@ def main(argv=None) -> int:
     ap.add_argument("--case", choices=sorted(CASES), action="append", help="only this case (repeatable)")
     ap.add_argument("--tau", type=float, default=TAU, choices=(1.0, 2.0, 5.0, 10.0),
                     help=f"QR interval of the peers and of tangent_qr (default {TAU:g})")
+    ap.add_argument("--results", default=str(Path(__file__).resolve().parents[1] / "docs" / "results"
+                                             / "bench_peers.json"),
+                    help="JSON of the measured rows, with a markdown table beside it (.md); '' for none")
+    ap.add_argument("--readme", action="store_true", help="also write the table into README.md")
     args = ap.parse_args(argv)
+    if args.results and not Path(args.results).resolve().parent.is_dir():
+        ap.error(f"--results: the folder of {args.results!r} does not exist")
     globals()["TAU"] = args.tau
     args.T = args.T if args.T is not None else (200.0 if args.quick else 2000.0)
     if args.T_scipy is None:
@@ -629,6 +486,9 @@ def main(argv=None) -> int:
               f" tangent_qr re-orthonormalise every {TAU:g} time units, lyapunov_spectrum every 10 steps.")
     print(machine_line("end"))
     print(f"total wall {time.perf_counter() - wall0:.0f} s")
+    if args.results:
+        _write_results(Path(args.results), summary, args, have_jit, classes=CLASSES, tau=TAU,
+                       machine=cpu_model())
     return 0
 
 

@@ -37,6 +37,7 @@ def per_step(s, x, dt, n, tangent):
 
 
 def step_table() -> None:
+    """Print the RK4 step cost of every system, with and without tangent vectors."""
     print("RK4 step cost (CPU us per step, best of 3; compile of the first call shown once)")
     print(f"{'system':<22}{'compile s':>10}{'state':>10}{'+ 6x6 tangent':>15}{'ratio':>8}")
     for name, kw in [("geodesic", {}), ("hinge", {"torque": "self"}), ("hinge", {"torque": "energy"}),
@@ -79,11 +80,13 @@ def hinge_field_jac_numpy(x):
 
 
 def lyapunov_rk4(s, x, dt, T, tau):
-    """Benettin with our kernel (tangent_qr: the loop compiled): 6 tangent vectors, QR every tau.
+    """Benettin with the compiled loop ``tangent_qr``.
+
+    Benettin with our kernel (tangent_qr: the loop compiled): 6 tangent vectors, QR every tau.
     Returns (exponents, x, Q).
     """
-    x, Q, logR = s.tangent_qr(x, 0.0, dt, round(tau / dt), round(T / tau), np.eye(6))
-    return logR.sum(axis=0) / T, x, Q
+    x, Q, R, _div = s.tangent_qr(x, 0.0, dt, round(tau / dt), round(T / tau), np.eye(6))
+    return np.log(np.diagonal(R, axis1=1, axis2=2)).sum(axis=0) / T, x, Q
 
 
 def lyapunov_rk4_python(s, x, dt, T, tau):
@@ -108,6 +111,7 @@ def _qr(V):
 
 
 def lyapunov_scipy(rhs, x, T, tau, rtol):
+    """Benettin with scipy's DOP853 on the variational equations, QR every tau."""
     V = np.eye(6)
     logs = np.zeros(6)
     nfev = 0
@@ -123,6 +127,7 @@ def lyapunov_scipy(rhs, x, T, tau, rtol):
 
 
 def lyapunov_comparison() -> None:
+    """Print our compiled Lyapunov run against scipy at equal accuracy."""
     s = make_reduced("hinge", torque="self", mu=MU, nu=NU, project_tangent=False)
     x0 = s.advance(s.initial_state(3), 0.0, 0.02, 20_000)  # on the attractor
     f, J = hinge_field_jac_numpy(x0)
@@ -180,6 +185,7 @@ def lyapunov_comparison() -> None:
 
 
 def main() -> None:
+    """Run both parts."""
     t = time.perf_counter()
     step_table()
     lyapunov_comparison()

@@ -4,7 +4,10 @@ Prints, side by side in one run: the machine's load, then for ngspice (default s
 reltol = 1e-3, and a finer tmax) the wall-clock and CPU seconds (of the ngspice child processes)
 per unit of tau, its time points per tau, and for (27) the CPU seconds per tau of the compiled RK4
 kernel at its default step (dt = 0.005, 200 steps per tau); then the ratios. Best of 3 runs each.
-Run: ``.venv/bin/python bench/bench_spice.py`` (about a minute; needs ngspice).
+Then the Monte Carlo's throughput (``linkage.electronic.montecarlo.monte_carlo``, ±1 % parts, 100
+tau per circuit, the same circuits) with 1 and 2 circuits classified at once (each runs its two
+ngspice processes side by side), and their ratio.
+Run: ``.venv/bin/python bench/bench_spice.py`` (a few minutes; needs ngspice).
 """
 
 from __future__ import annotations
@@ -20,9 +23,11 @@ from linkage.reduced import make_reduced
 
 T_SPICE = 200.0  # tau per ngspice run
 T_27 = 2000.0    # tau per (27) run
+MC_N, MC_T = 8, 100.0  # circuits and tau per circuit of the Monte Carlo's throughput
 
 
 def child_cpu() -> float:
+    """CPU seconds (user + system) of the finished child processes (the ngspice runs)."""
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
     return r.ru_utime + r.ru_stime
 
@@ -55,7 +60,18 @@ def kernel_cost() -> float:
     return best
 
 
+def montecarlo_rate(workers: int) -> float:
+    """Circuits per minute of :func:`linkage.electronic.montecarlo.monte_carlo` with ``workers``."""
+    from linkage.electronic.montecarlo import monte_carlo
+
+    t0 = time.perf_counter()
+    r = monte_carlo(MC_N, tol_rc=0.01, T=MC_T, workers=workers, seed=5)
+    assert len(r["circuits"]) == MC_N
+    return MC_N / (time.perf_counter() - t0) * 60.0
+
+
 def main() -> int:
+    """Run the bench; 2 without ngspice."""
     try:
         make_circuit_spice()
     except NgspiceNotFound as exc:
@@ -75,6 +91,10 @@ def main() -> int:
     print(f"\nngspice at the default setting costs {d['cpu'] / k:.0f}x the CPU of (27) per unit of tau "
           f"({d['cpu'] * 1e4:.0f} s of CPU per 1e4 tau against {k * 1e4:.2f} s); per time point "
           f"{d['cpu'] / d['points'] * 1e6:.0f} us against {k / 200 * 1e6:.2f} us per RK4 step")
+    rates = {w: montecarlo_rate(w) for w in (1, 2)}
+    print(f"\nMonte Carlo, {MC_N} circuits of {MC_T:g} tau (±1 % parts; those with every mu_k < 0 need "
+          "no run): " + ", ".join(f"{w} worker(s) {r:.1f} circuits/min" for w, r in rates.items())
+          + f"; ratio 2/1 = {rates[2] / rates[1]:.2f}")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
     return 0
 

@@ -28,6 +28,7 @@ def _state():
 
 
 def main() -> int:
+    """Run the measurements and print the ratios (exit status 0)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20000, help="engine steps per measurement (default 20000)")
     ap.add_argument("--repeats", type=int, default=5, help="interleaved repeats, best kept (default 5)")

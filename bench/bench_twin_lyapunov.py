@@ -9,10 +9,13 @@ core to mean anything.
 
 * the bare engine step (mj_step of the shipped model, RK4, dt = 1e-3), in us;
 * engine steps per step of the physical tangent map (4 columns), counted: central vs forward;
-* the forward map's engine work alone (a rollout batch of 5 runs, no Python), on 1 and 2 threads;
+* the forward map's engine work alone (one batch of 5 runs of 100 steps: _Engine.final_states,
+  the runs shared out over the threads without the stretches' pipeline), on 1 and 2 threads;
 * analysis.lyapunov_spectrum of the twin (law (18), on its attractor, T time units) per step of
   dt, as a multiple of the bare step: before issue 14 (central, QR every 10 steps, 1 thread) and
-  now (forward, QR every 0.1 time units = 100 steps) on 1 and 2 threads; wall time and CPU time
+  now (forward, QR every 0.1 time units = 100 steps, each call cut in 2 stretches whose runs the
+  threads share as their starts become known: 2.5 runs of wall time on 2 threads instead of the 3
+  of one batch of 5) on 1 and 2 threads; wall time and CPU time
   (the process's, all threads). On a loaded machine the CPU-time ratio is the fair "one core"
   number (waiting for a core does not count); the 2-thread goal is a wall-time one.
 
@@ -43,6 +46,7 @@ def _load() -> str:
 
 
 def main() -> int:
+    """Run the measurements and print the ratios (exit status 0)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--T", type=float, default=5.0, help="time units of each Lyapunov run (default 5)")
     ap.add_argument("--repeats", type=int, default=5, help="interleaved repeats (default 5)")
@@ -102,8 +106,8 @@ def main() -> int:
 
     cases = {
         "bare mj_step": bare,
-        "engine floor: rollout batch of 5 x 100 steps, 1 thread": floor(1),
-        "engine floor: rollout batch of 5 x 100 steps, 2 threads": floor(2),
+        "engine floor: batch of 5 x 100 steps, 1 thread": floor(1),
+        "engine floor: batch of 5 x 100 steps, 2 threads": floor(2),
         "before: central, QR every 10 steps, 1 thread": lyap("central", 10, 1),
         "central, QR every 0.1 (100 steps), 1 thread": lyap("central", 100, 1),
         "now: forward, QR every 0.1 (100 steps), 1 thread": lyap("forward", 100, 1),

@@ -26,6 +26,7 @@ from linkage.twin import make_twin
 
 
 def main() -> int:
+    """Run the measurements and print the ratios (exit status 0)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3, help="interleaved repeats, best kept (default 3)")
     args = ap.parse_args()

@@ -45,6 +45,8 @@ class SystemInfo:
 
 _LINKAGE_STATE = ("theta1", "theta2", "theta3", "theta_dot1", "theta_dot2", "theta_dot3")
 _CIRCUIT_STATE = ("theta1", "theta2", "theta3", "u1", "u2", "u3", "w")
+#: The electronic twin's state: (27)'s and the theta demodulator's outputs x_k, y_k (V).
+_SPICE_STATE = (*_CIRCUIT_STATE, "x1", "x2", "x3", "y1", "y2", "y3")
 
 #: Every system :func:`linkage.registry.make_system` builds, in the order the CLI lists them.
 SYSTEM_INFO: dict[str, SystemInfo] = {
@@ -57,9 +59,16 @@ SYSTEM_INFO: dict[str, SystemInfo] = {
     "potential": SystemInfo("potential", "potential model", "(21)", _LINKAGE_STATE),
     "circuit": SystemInfo("circuit", "circuit equations", "(27)", _CIRCUIT_STATE),
     "circuit-averaged": SystemInfo("circuit-averaged", "averaged circuit equations", "(29)", _CIRCUIT_STATE),
+    "circuit-spice": SystemInfo("circuit-spice", "the chaos generator in ngspice (the electronic twin)",
+                                "models/chaos_generator, (22)-(24)", _SPICE_STATE),
 }
 SYSTEMS: tuple[str, ...] = tuple(SYSTEM_INFO)
-REDUCED_SYSTEMS: tuple[str, ...] = tuple(n for n in SYSTEMS if n != "twin")
+#: The twins: simulated by an engine (MuJoCo, ngspice), not by the reduced package's kernels.
+TWIN_SYSTEMS: tuple[str, ...] = ("twin", "circuit-spice")
+REDUCED_SYSTEMS: tuple[str, ...] = tuple(n for n in SYSTEMS if n not in TWIN_SYSTEMS)
+#: The systems without a tangent map (ngspice gives no derivatives): the tangent-based tools
+#: (lyapunov spectra, angles, CLVs) refuse them; their largest exponent comes from nearby runs.
+NO_TANGENT_SYSTEMS: tuple[str, ...] = ("circuit-spice",)
 #: The reduced systems integrated on the closure constraint with a projection after each step
 #: (the potential model and the circuits have no constraint; the twin's closure is the engine's).
 CONSTRAINED_SYSTEMS: tuple[str, ...] = ("geodesic", "hinge", "exact", "massive")
@@ -178,6 +187,55 @@ R_ROD_DEFAULT: float = 1.0
 ROD_MASS_DEFAULT: float = 0.01
 ROD_RADIUS_DEFAULT: float = 0.01
 DISK_INERTIA_DEFAULT: float = 1.0
+
+_TORQUE_UNIT = "mass length^2/time^2"
+#: Imperfections of the twin (``linkage.twin.imperfections``): one value per disk k = 1..3, each
+#: independent. Relative deviations are fractions (0.001 = 0.1 %); torques in the model's units.
+IMPERFECTIONS: dict[str, Parameter] = {p.name: p for p in (
+    Parameter("axle_dx", "--axle-dx", "length", "x offset of each axle from its vertex c_k"),
+    Parameter("axle_dy", "--axle-dy", "length", "y offset of each axle from its vertex c_k"),
+    Parameter("pin_radius_dev", "--pin-radius-dev", "1", "relative deviation e of each pin radius, "
+              "r_k = r (1 + e)", lo=-1.0, strict=True),
+    Parameter("rod_length_dev", "--rod-length-dev", "1", "relative deviation e of each rod length, "
+              "R_k = R (1 + e)", lo=-1.0, strict=True),
+    Parameter("disk_inertia_dev", "--disk-inertia-dev", "1", "relative deviation e of each disk "
+              "inertia, I_k = I (1 + e)", lo=-1.0, strict=True),
+    Parameter("rod_mass_dev", "--rod-mass-dev", "1", "relative deviation e of each rod mass, "
+              "m_k = m (1 + e)", lo=-1.0, strict=True),
+    Parameter("axle_friction", "--axle-friction", _TORQUE_UNIT, "Coulomb friction torque "
+              "(frictionloss) of each disk axle", lo=0.0),
+    Parameter("axle_damping", "--axle-damping", "mass length^2/time", "viscous damping of each disk "
+              "axle", lo=0.0),
+    Parameter("pin_friction", "--pin-friction", _TORQUE_UNIT, "Coulomb friction torque "
+              "(frictionloss) of each rod's pin joint", lo=0.0),
+    Parameter("pin_damping", "--pin-damping", "mass length^2/time", "viscous damping of each rod's "
+              "pin joint", lo=0.0),
+    Parameter("mu_dev", "--mu-dev", "1", "relative deviation e of each motor's gain, mu_k = mu (1 + e)",
+              lo=-1.0),
+    Parameter("nu_dev", "--nu-dev", "1", "relative deviation e of each motor's saturation, "
+              "nu_k = nu (1 + e)", lo=-1.0),
+)}
+#: Tolerances of the Monte Carlo of built devices (``linkage robustness``): half-widths of uniform
+#: draws per element (friction and damping: drawn in [0, tolerance]), with their defaults.
+TOLERANCES: dict[str, Parameter] = {p.name: p for p in (
+    Parameter("axle", "--tol-axle", "length", "axle position tolerance (each of x, y)", lo=0.0),
+    Parameter("pin_radius", "--tol-pin-radius", "1", "relative tolerance of the pin radii", lo=0.0),
+    Parameter("rod_length", "--tol-rod-length", "1", "relative tolerance of the rod lengths", lo=0.0),
+    Parameter("disk_inertia", "--tol-disk-inertia", "1", "relative tolerance of the disk inertias",
+              lo=0.0),
+    Parameter("rod_mass", "--tol-rod-mass", "1", "relative tolerance of the rod masses", lo=0.0),
+    Parameter("friction", "--tol-friction", "1", "largest bearing friction torque (axles and pins), "
+              "as a fraction of the law's peak torque per axle", lo=0.0),
+    Parameter("damping", "--tol-damping", "1", "largest bearing viscous damping (axles and pins), as a "
+              "fraction of the law's gain mu", lo=0.0),
+    Parameter("mu", "--tol-mu", "1", "relative tolerance of the motors' gains mu_k", lo=0.0),
+    Parameter("nu", "--tol-nu", "1", "relative tolerance of the motors' saturations nu_k", lo=0.0),
+)}
+#: Default tolerances: lengths +-0.1 %, inertias and masses +-1 %, bearing friction up to 2 % of the
+#: law's peak torque and damping up to 2 % of mu, motor coefficients +-1 %.
+TOLERANCE_DEFAULTS: dict[str, float] = {"axle": 1e-3, "pin_radius": 1e-3, "rod_length": 1e-3,
+                                        "disk_inertia": 1e-2, "rod_mass": 1e-2, "friction": 0.02,
+                                        "damping": 0.02, "mu": 1e-2, "nu": 1e-2}
 
 
 def law_label(name: str) -> str:

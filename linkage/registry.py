@@ -11,14 +11,17 @@ __all__ = ["REGULARIZERS", "SYSTEMS", "TORQUES", "make_system"]
 
 
 def make_system(name: str, **params: Any):
-    """Build the system ``name`` (one of :data:`SYSTEMS`, the names of ``linkage.catalog.SYSTEM_INFO``)
-    with keyword parameters.
+    """Build the system ``name`` with keyword parameters.
+
+    ``name`` is one of :data:`SYSTEMS`, the names of ``linkage.catalog.SYSTEM_INFO``.
 
     Common keywords (each system takes the subset that applies and rejects the rest with a
     ``TypeError`` naming it): ``torque`` (one of :data:`TORQUES`), ``mu``, ``nu``, ``W``,
     ``r``, ``R``, ``rod_mass``, ``rod_radius``, ``disk_inertia``, ``gamma``, ``Omega``
-    (``linkage.catalog.PARAMETERS``). ``"twin"`` is :func:`linkage.twin.make_twin`; every other
-    name is the reduced system its module registered (:func:`linkage.reduced.make_reduced`).
+    (``linkage.catalog.PARAMETERS``). ``"twin"`` is :func:`linkage.twin.make_twin`,
+    ``"circuit-spice"`` :func:`linkage.electronic.make_circuit_spice` (it raises
+    ``linkage.electronic.NgspiceNotFound`` without ngspice); every other name is the reduced
+    system its module registered (:func:`linkage.reduced.make_reduced`).
     Returns an object implementing :class:`analysis.System`.
     """
     known = tuple(catalog.SYSTEM_INFO)  # read at call time: the catalog is the one list of names
@@ -34,6 +37,10 @@ def make_system(name: str, **params: Any):
         from linkage.twin import make_twin
 
         return make_twin(**params)
+    if name == "circuit-spice":
+        from linkage.electronic import make_circuit_spice
+
+        return make_circuit_spice(**params)
     from linkage.reduced import make_reduced
 
     return make_reduced(name, **params)

@@ -137,11 +137,58 @@ def report_angles() -> str:
     return "\n".join(rows) + "\n"
 
 
+def bench_peers() -> str:
+    """The README's peer table: the Markdown that ``bench/bench_peers.py`` wrote beside its JSON."""
+    path = RESULTS / "bench_peers.md"
+    if not path.is_file():
+        raise FileNotFoundError("docs/results/bench_peers.md is missing: run bench/bench_peers.py")
+    return path.read_text()
+
+
+def robustness() -> str:
+    """The robustness study's block (README, docs/robustness.md): :func:`linkage.robustness.results.block`."""
+    sys.path.insert(0, str(ROOT))
+    from linkage.robustness.results import BEGIN, END, block, check
+
+    data = load("robustness")
+    check(data)
+    return block(data).removeprefix(BEGIN + "\n").removesuffix(END) + "\n"
+
+
+def _pct(x: float) -> str:
+    v = 100.0 * x
+    return f"{v:.0f}" if v >= 20 or v == 0 or v == 100 else f"{v:.2g}"
+
+
+def electronic_montecarlo() -> str:
+    """docs/electronic.md's Monte Carlo table: each configuration's fates with 95 % Wilson intervals."""
+    data = load("electronic_montecarlo")
+    fates = ("chaotic, near the surface", "chaotic, off the surface", "regular", "decays")
+    rows = ["| configuration | μ_k: 5 / 50 / 95 % | ν_k: 5 / 95 % | " + " | ".join(
+        f.replace("off the surface", "off it") for f in fates) + " |", "|---" * (3 + len(fates)) + "|"]
+    for cfg in data["configs"].values():
+        sm = cfg["summary"]
+        mq, nq = sm["mu_quantiles"], sm["nu_quantiles"]
+        mu = (f"{mq[1]:.3g} (all)" if abs(mq[2] - mq[0]) < 1e-9 else
+              " / ".join(_num(v, 2) for v in mq))
+        cells = []
+        for f in fates:
+            k, lo, hi = sm["counts"][f], *sm["wilson95"][f]
+            cells.append(f"{k}/{sm['n']}: {_pct(k / sm['n'])} % [{_pct(lo)}, {_pct(hi)}]")
+        rows.append(f"| {cfg['label']} | {mu} | {nq[0]:.2f} / {nq[2]:.2f} | " + " | ".join(cells) + " |")
+    failed = sum(c["summary"]["counts"].get("failed", 0) for c in data["configs"].values())
+    return "\n".join(rows) + f"\n\n(seed {data['seed']}, {data['n']} circuits per configuration, T = " \
+        f"{data['T']:g} τ each; {failed} runs failed.)\n"
+
+
 #: Every generator, by block name.
 GENERATORS: dict[str, Callable[[], str]] = {
     "report-findings": report_findings,
     "report-time": report_time,
     "report-angles": report_angles,
+    "bench-peers": bench_peers,
+    "robustness": robustness,
+    "electronic-montecarlo": electronic_montecarlo,
 }
 
 

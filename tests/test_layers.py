@@ -20,6 +20,7 @@ LAYERS: tuple[frozenset[str], ...] = tuple(frozenset(x) for x in (
     {"registry"},                         # one factory over reduced and twin
     {"figures"},                          # figures of single runs and of the geometry (matplotlib)
     {"render", "sweep", "compare"},       # what runs systems
+    {"robustness"},                       # the twin under tolerances (runs devices like the sweeps)
     {"report"},                           # the main job
     {"cli"},                              # the top
 ))

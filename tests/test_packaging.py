@@ -121,5 +121,5 @@ def test_every_model_file_is_package_data_and_found_by_model_path():
     for f in files:
         assert any(fnmatch.fnmatch(f, pat) for pat in patterns), f"{f} is not package data"
     assert linkage.model_path() == ROOT / "linkage" / "models" / "triple_linkage" / "scene.xml"
-    with pytest.raises(FileNotFoundError, match="scene.xml"):
+    with pytest.raises(FileNotFoundError, match=r"scene\.xml"):
         linkage.model_path("nope.xml")

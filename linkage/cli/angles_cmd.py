@@ -27,6 +27,7 @@ from linkage.cli.common import (
     positive_int,
     progress_bar,
     progress_callback,
+    refuse_without_tangent,
     resolve_dt,
     run_steps,
 )
@@ -46,6 +47,8 @@ def plan(args: argparse.Namespace, system: Any) -> tuple[float, float]:
     bt = min(0.1 * T, 100.0) if args.backward_transient is None else args.backward_transient
     ft = check_time(ft, "--forward-transient")
     bt = check_time(bt, "--backward-transient")
+    if args.every is None:  # 10 steps, or the system's shortest QR interval (the twin: 0.1)
+        args.every = max(10, round(getattr(system, "ortho_time", 0.0) / dt))
     tau = dt * args.every
     if not T / tau >= 0.5:  # (no round(): T / tau may overflow to inf)
         raise CLIError(f"--T {T:g} is shorter than one interval {dt_words} x --every {args.every} = "
@@ -62,8 +65,9 @@ def register(p: argparse.ArgumentParser) -> None:
     add_system_options(p)
     add_run_options(p, dt=None, T=1000.0, transient=100.0)
     g = p.add_argument_group("angles")
-    g.add_argument("--every", type=positive_int, default=10,
-                   help="steps between angles (one tangent-map interval) (default: 10)")
+    g.add_argument("--every", type=positive_int, default=None,
+                   help="steps between angles (one tangent-map interval) (default: 10, or the "
+                        "system's shortest QR interval: the twin's 0.1 time units)")
     g.add_argument("--forward-transient", type=finite_float, default=None,
                    help="alignment time of the forward vector (default: min(0.1 T, 100))")
     g.add_argument("--backward-transient", type=finite_float, default=None,
@@ -82,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
     from analysis.angles import hyperbolicity_angles
     from linkage import figures
 
+    refuse_without_tangent(args.system, "linkage angles")
     check_output_file(args.plot, "--plot", suffixes=FIGURE_SUFFIXES)
     system = make_system_from_args(args)
     dt, steps = plan(args, system)

@@ -235,9 +235,25 @@ def make_system_from_args(args: argparse.Namespace):
     return make_system(args.system, **system_params(args), **extra)
 
 
+def refuse_without_tangent(system: str, what: str) -> None:
+    """CLIError, before anything runs, if the system named ``system`` has no tangent map.
+
+    ``what``: the tool that needs it (``"linkage angles"``). The systems of
+    ``linkage.catalog.NO_TANGENT_SYSTEMS`` (the electronic twin) have none.
+    """
+    from linkage.catalog import NO_TANGENT_SYSTEMS
+
+    if system in NO_TANGENT_SYSTEMS:
+        raise CLIError(f"{what} needs the tangent map, which --system {system} does not have (ngspice "
+                       "gives no derivatives); its largest Lyapunov exponent comes from the divergence of "
+                       f"nearby runs: linkage lyapunov --system {system}")
+
+
 def emit(result: dict[str, Any], args: argparse.Namespace) -> None:
-    """Print ``result``: one JSON object with ``--json``, else readable ``key: value`` lines
-    (:func:`text_lines`: nested dicts indented below their key, lists of numbers on one line).
+    """Print ``result``: one JSON object with ``--json``, else readable ``key: value`` lines.
+
+    The lines are those of :func:`text_lines`: nested dicts indented below their key, lists of
+    numbers on one line.
     """
     data = jsonable(result)
     if getattr(args, "json", False):
@@ -256,9 +272,11 @@ def _scalar(v: Any) -> str:
 
 
 def text_lines(data: dict[str, Any], indent: int = 0) -> list[str]:
-    """``data`` (JSON-ready) as lines for people: ``key: value``; a nested dict as indented
-    ``key: value`` lines below its key; a list of scalars as ``a, b, c``; a list of dicts as one
-    ``- k=v, k=v`` line each (``key: (none)`` for an empty one). Floats with 6 significant digits.
+    """``data`` (JSON-ready) as lines for people.
+
+    Each entry as ``key: value``; a nested dict as indented ``key: value`` lines below its key; a
+    list of scalars as ``a, b, c``; a list of dicts as one ``- k=v, k=v`` line each
+    (``key: (none)`` for an empty one). Floats with 6 significant digits.
     """
     pad = "  " * indent
     out: list[str] = []

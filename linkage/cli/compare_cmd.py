@@ -1,4 +1,8 @@
-"""Compare the MuJoCo twin with the exact and hinge models: trajectories, convergence orders, statistics with error bars and tests, softness of the loop closure.
+"""Compare the MuJoCo twin with the massive, exact and hinge models: trajectories, convergence orders, statistics with error bars and tests, softness of the loop closure.
+
+The four columns: the twin; ``massive`` (the same rods as reduced equations: the twin's exact
+counterpart, so twin against massive is the engine's own error); ``exact`` (massless rods: massive
+against exact is the rods' inertia); ``hinge`` (r -> 0: exact against hinge is the pin radius).
 
 Examples
 --------

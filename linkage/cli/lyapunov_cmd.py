@@ -5,6 +5,7 @@ Examples
   linkage lyapunov --system hinge --torque energy --mu 0.12 --nu 1.5 --T 2000 --json
   linkage lyapunov --system geodesic --W 0.3 --T 1000 --plot geodesic_lyap.png
   linkage lyapunov --system hinge --torque self --mu 0.06 --full-space --json   (all 6 exponents)
+  linkage lyapunov --system circuit-spice --T 1000 --json   (lambda_1 from nearby runs: no tangent map)
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from linkage.catalog import NO_TANGENT_SYSTEMS
 from linkage.cli.common import (
     FIGURE_SUFFIXES,
     CLIError,
@@ -81,6 +83,8 @@ def run(args: argparse.Namespace) -> int:
     from linkage import figures
 
     check_output_file(args.plot, "--plot", suffixes=FIGURE_SUFFIXES)
+    if args.system in NO_TANGENT_SYSTEMS:
+        return run_divergence(args)
     system = make_system_from_args(args)
     dt, steps = plan(args, system)
     bar = progress_bar(0, "lyapunov", args, unit="interval", steps=steps)
@@ -99,3 +103,47 @@ def run(args: argparse.Namespace) -> int:
         out["plot"] = str(args.plot)
     emit(out, args)
     return 0 if res.complete else 130
+
+
+#: Renormalisation interval of the nearby runs when --ortho-every is not given (time units).
+DIVERGENCE_INTERVAL = 5.0
+
+
+def run_divergence(args: argparse.Namespace) -> int:
+    """``linkage lyapunov`` for a system without tangent map: lambda_1 from the divergence of nearby runs.
+
+    :func:`linkage.electronic.largest_exponent`: a run and a copy displaced by 1e-4, renormalised
+    every ``--ortho-every`` steps (default :data:`DIVERGENCE_INTERVAL`), error bar from ``--nseg``
+    batches. Options of the tangent method (--full-space, --k above 1, --plot,
+    --tangent-transient) are refused by name.
+    """
+    from linkage.electronic import largest_exponent
+
+    for flag, given in (("--full-space", args.full_space), ("--plot", args.plot is not None),
+                        ("--k", args.k not in (None, 1)), ("--tangent-transient", args.tangent_transient is not None)):
+        if given:
+            raise CLIError(f"{flag} applies to the tangent method; --system {args.system} has no tangent map "
+                           "and gives lambda_1 alone, from the divergence of nearby runs")
+    system = make_system_from_args(args)
+    dt, dt_words = resolve_dt(system, args.dt)
+    T = check_time(args.T, "--T", positive=True)
+    transient = check_time(args.transient, "--transient")
+    every = args.ortho_every or max(1, round(DIVERGENCE_INTERVAL / dt))
+    interval = every * dt
+    if not T / interval >= args.nseg:
+        raise CLIError(f"--T {T:g} holds fewer than --nseg {args.nseg} intervals of {dt_words} x --ortho-every "
+                       f"{every} = {interval:.3g}; lengthen --T or lower --nseg/--ortho-every")
+    # two runs (the reference and the displaced copy) over the transient and T
+    steps = run_steps(args, system, dt, dt_words, [("--transient", transient, 2), ("--T", T, 2)])
+    bar = progress_bar(0, "lyapunov (nearby runs)", args, unit="interval", steps=steps)
+    try:
+        res = largest_exponent(system, T=T, interval=interval, transient=transient, seed=args.seed, dt=dt,
+                               nbatch=args.nseg, progress=progress_callback(bar))
+    finally:
+        bar.close()
+    out: dict[str, Any] = {"exponents": [res.lam], "stderr": [res.stderr], "physical": True,
+                           "method": "divergence of nearby runs (no tangent map)", "dt": dt, "nseg": args.nseg,
+                           **res.as_dict()}
+    out["T"] = res.T
+    emit(out, args)
+    return 0

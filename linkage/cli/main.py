@@ -21,7 +21,9 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "report": ("report_cmd", "the paper's figures, reduced equations and twin side by side: page, JSON, video"),
     "lyapunov": ("lyapunov_cmd", "Lyapunov spectrum (Benettin/QR), physical or full space, with error bars"),
     "angles": ("angles_cmd", "angle criterion of hyperbolicity: statistics and histogram of phi"),
-    "compare": ("compare_cmd", "twin versus exact and hinge: trajectories, convergence orders, statistics, softness"),
+    "compare": ("compare_cmd", "twin versus massive, exact and hinge: trajectories, convergence orders, statistics, softness"),
+    "robustness": ("robustness_cmd", "Monte Carlo of built devices under tolerances and friction: the fraction "
+                   "that stays hyperbolic"),
 }
 
 
@@ -45,6 +47,7 @@ class Parser(argparse.ArgumentParser):
         return super()._get_values(action, arg_strings)
 
     def error(self, message: str):
+        """Exit with status 2 and ``message`` as one line on stderr that points to ``--help``."""
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
@@ -92,6 +95,19 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _user_errors() -> tuple[type[BaseException], ...]:
+    """The exceptions that mean bad input or a missing tool: one line and exit status 2.
+
+    With the electronic twin's when it was imported (ngspice missing, a netlist it rejects, a run
+    it stops; its timeouts are OSErrors), without importing it otherwise (it costs start-up time).
+    """
+    out: tuple[type[BaseException], ...] = (CLIError, ValueError, TypeError, OSError)
+    spice = sys.modules.get("linkage.electronic.ngspice")
+    if spice is not None:
+        out += (spice.NgspiceNotFound, spice.NgspiceError)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
@@ -105,8 +121,8 @@ def main(argv: list[str] | None = None) -> int:
         with mujoco_warnings(_uses_mujoco(args)) as warns:
             try:
                 rc = int(args._run(args) or 0)
-            except (CLIError, ValueError, TypeError, OSError) as exc:
-                if os.environ.get("LINKAGE_DEBUG"):
+            except Exception as exc:
+                if not isinstance(exc, _user_errors()) or os.environ.get("LINKAGE_DEBUG"):
                     raise
                 msg = " ".join(str(exc).split()) or type(exc).__name__
                 if warns:

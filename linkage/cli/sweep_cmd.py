@@ -1,8 +1,8 @@
-"""Parameter sweeps on Dask (local cores or a cluster): mean/std of W, Lyapunov exponents or angles versus one or two parameters, resumable, to netCDF; plots them.
+r"""Parameter sweeps on Dask (local cores or a cluster): mean/std of W, Lyapunov exponents or angles versus one or two parameters, resumable, to netCDF; plots them.
 
 Examples
 --------
-  linkage sweep --system hinge --torque self --nu 1.5 --param mu --values 0.02:0.6:0.02 \\
+  linkage sweep --system hinge --torque self --nu 1.5 --param mu --values 0.02:0.6:0.02 \
       --quantity energy --out hinge_W.nc --plot hinge_W.png
   linkage sweep --plot hinge_W.png --out hinge_W.nc          (plot an existing result)
   linkage sweep ... --scheduler tcp://HOST:8786              (run on an existing cluster)
@@ -68,7 +68,8 @@ def register(p: argparse.ArgumentParser) -> None:
                    help="blocks (segments) of T for the error bars (default: %(default)s)")
     s.add_argument("--ortho-every", dest="ortho_every", type=positive_int,
                    default=QUANTITY_SETTINGS["lyapunov"]["ortho_every"],
-                   help="lyapunov, angles: steps between QR re-orthonormalisations (default: %(default)s)")
+                   help="lyapunov, angles: steps between QR re-orthonormalisations (default: 10, or the "
+                        "system's QR interval in time: the twin's 0.1 = 100 engine steps)")
     s.add_argument("--bins", type=positive_int, default=QUANTITY_SETTINGS["angles"]["bins"],
                    help="angles: histogram bins over [0, pi/2] (default: %(default)s)")
     add_run_options(p, dt=None, T=COMMON_SETTINGS["T"],

@@ -9,11 +9,17 @@ import numpy as np
 
 from linkage import catalog, geometry
 
-#: The models compared: the MuJoCo twin, the exact reduced model at the same (r, R), the hinge model
-#: (the r -> 0 limit on the Schwarz surface) and the potential model (21) (a soft coupling).
-MODELS = ("twin", "exact", "hinge", "potential")
+#: The models compared: the MuJoCo twin, the massive-rod model (the twin's exact counterpart: the same
+#: rods, r and R), the exact reduced model at the same (r, R) (massless rods), the hinge model (the
+#: r -> 0 limit on the Schwarz surface) and the potential model (21) (a soft coupling).
+MODELS = ("twin", "massive", "exact", "hinge", "potential")
+#: The models with a pin radius r (the others are the r -> 0 limit).
+R_MODELS = ("twin", "massive", "exact")
 #: Options of a twin specification passed on to ``make_twin`` (besides r).
 TWIN_OPTIONS = ("rod_mass", "dt", "solref", "solimp", "gap_tol", "full_state", "regularizer")
+#: Option of a twin specification that is not the engine's: ``"stretched_lift": True`` starts the
+#: 12-D twin (``full_state``) with its closure at the steady stretch (linkage.twin.stretched_lift).
+START_OPTIONS = ("stretched_lift",)
 #: The paper's parameter sets of the statistics (Figs. 4-10): (torque, mu) at nu = 1.5.
 PAPER_CASES = catalog.PAPER_CASES
 PAPER_NU = catalog.PAPER_NU
@@ -41,9 +47,14 @@ def spec(model: str, **opts: Any) -> dict[str, Any]:
     if model not in MODELS:
         raise ValueError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
     s: dict[str, Any] = {"model": model}
-    if model in ("exact", "twin"):
+    if model in R_MODELS:
         s["r"] = float(opts.pop("r", 0.1))
+    if model == "massive" and opts.get("rod_mass") is not None:
+        s["rod_mass"] = float(opts.pop("rod_mass"))
     if model == "twin":
+        if opts.pop("stretched_lift", None):
+            s["stretched_lift"] = True
+            s["full_state"] = True
         for k in TWIN_OPTIONS:
             if k in opts and opts[k] is not None:
                 v = opts.pop(k)
@@ -55,9 +66,9 @@ def spec(model: str, **opts: Any) -> dict[str, Any]:
 
 
 def label(s: dict[str, Any]) -> str:
-    """Short name of a model specification, e.g. ``"twin r=0.1"``, ``"exact r=0.05"``, ``"hinge"``."""
+    """Short name of a model specification, e.g. ``"twin r=0.1"``, ``"massive r=0.1"``, ``"hinge"``."""
     name = s["model"]
-    if name in ("exact", "twin"):
+    if name in R_MODELS:
         name += f" r={s['r']:g}"
     extra = [f"{k}={s[k]}" for k in TWIN_OPTIONS if k in s and k != "full_state"]
     return name + (" (" + ", ".join(extra) + ")" if extra else "")
@@ -69,8 +80,10 @@ def make_model(s: dict[str, Any], torque: str, mu: float, nu: float):
 
     name = s["model"]
     kw: dict[str, Any] = {"torque": torque, "mu": mu, "nu": nu}
-    if name in ("exact", "twin"):
+    if name in R_MODELS:
         kw.update(r=s["r"], R=1.0)
+    if name == "massive" and "rod_mass" in s:
+        kw["rod_mass"] = s["rod_mass"]
     if name == "twin":
         kw.update({k: s[k] for k in TWIN_OPTIONS if k in s})
     return make_system(name, **kw)
@@ -120,6 +133,12 @@ def start_state(s: dict[str, Any], system, x_hinge: np.ndarray) -> np.ndarray:
     if s["model"] in ("hinge", "potential"):
         return np.array(x_hinge, dtype=float)
     x = place_state(x_hinge, s["r"])
+    if s["model"] == "massive":
+        return system.project(x)   # the same closure F as exact: a no-op to round-off
+    if s["model"] == "twin" and s.get("stretched_lift"):
+        from linkage.twin import stretched_lift
+
+        return stretched_lift(system, x)
     if s["model"] == "twin" and s.get("full_state"):
         return system.lift(x)
     return x

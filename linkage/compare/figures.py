@@ -12,23 +12,33 @@ from scipy import stats as sps
 from linkage.compare import softness as soft
 from linkage.compare import statistics as stat
 
-_COLORS = {"hinge": "k", "exact": "tab:blue", "twin": "tab:red", "potential": "tab:green"}
+_COLORS = {"hinge": "k", "exact": "tab:blue", "massive": "tab:orange", "twin": "tab:red", "potential": "tab:green"}
+#: The pairs of the trajectory comparison by kind, what each measures, and its colour.
+PAIR_KINDS = {"twin vs massive": ("the engine (closure, stepping)", "tab:red"),
+              "massive vs exact": ("the rods' inertia", "tab:orange"),
+              "exact vs hinge": ("the pin radius", "tab:blue")}
 #: The swept parameter of each convergence study, as the axis says it.
 CONVERGENCE_AXES = {
-    "solref": "solref time constant τ",
+    "solref": "solref time constant τ (MuJoCo's regulariser)",
+    "solref_calibrated": "solref time constant τ (calibrated)",
     "rod_mass": "rod mass m",
     "timestep": "engine timestep Δt (solref fixed at (0.02, 1))",
     "timestep_tied": "engine timestep Δt (solref = (2Δt, 1))",
+    "timestep_tied_calibrated": "engine timestep Δt (solref = (2Δt, 1), calibrated)",
     "r": "pin radius r",
 }
 #: Panel titles of the convergence studies.
 CONVERGENCE_TITLES = {
-    "solref": "closure stiffness: twin → exact",
-    "rod_mass": "rod mass: twin → exact",
-    "timestep": "timestep: twin → finest twin",
-    "timestep_tied": "timestep, solref tied to it",
+    "solref": "regulariser leak: twin → massive",
+    "solref_calibrated": "closure compliance: calibrated twin → massive",
+    "rod_mass": "rods' inertia: twin → exact (massless rods)",
+    "timestep": "integration: twin → finest twin",
+    "timestep_tied": "timestep, solref tied to it: twin → massive",
+    "timestep_tied_calibrated": "the same, calibrated: twin → massive",
     "r": "pin radius: exact → hinge",
 }
+#: The y-axis label of each error metric of linkage.compare.convergence.
+METRIC_AXES = {"theta": "max |Δθ| (rad), 0 ≤ t ≤ {T:g}", "state_late": "max distance in (θ, θ̇),\n{half:g} ≤ t ≤ {T:g}"}
 #: The file of each figure, in the order :func:`study_figures` writes them.
 FIGURES = ("compare_trajectory.png", "compare_convergence.png", "compare_histograms.png",
            "compare_spectra.png", "compare_rdependence.png", "compare_softness.png")
@@ -65,7 +75,7 @@ def _case_title(res: dict[str, Any]) -> str:
 def _style(lab: str, rs: list[float]) -> dict[str, Any]:
     model = lab.split()[0]
     st: dict[str, Any] = {"color": _COLORS.get(model, "0.5")}
-    if model in ("twin", "exact") and " r=" in lab:
+    if model in ("twin", "massive", "exact") and " r=" in lab:
         r = float(lab.split("r=")[1].split()[0])
         st["linestyle"] = ["-", "--", ":", "-."][sorted(rs, reverse=True).index(r) % 4] if r in rs else "-"
     return st
@@ -89,15 +99,17 @@ def fig_trajectory(raws: list[dict[str, Any]], path: Path) -> Path:
 
     The twin and the exact model at the same r nearly coincide, so their distances to the hinge
     model do too: "exact vs hinge" is drawn first, wide and pale, "twin vs hinge" over it, thin
-    and dashed, and "twin vs exact" (the twin's own error) last; the line style of each r differs
-    in width. Colours: twin vs exact red, twin vs hinge purple, exact vs hinge blue.
+    and dashed, then "twin vs exact", "massive vs exact" (the rods' inertia) and "twin vs
+    massive" (the engine's own error) last; the line style of each r differs. Colours: twin vs
+    massive red, massive vs exact orange, twin vs exact brown, twin vs hinge purple, exact vs hinge blue.
     """
     plt = _plt()
     raws = [r for r in raws if "trajectory" in r]
     ncol = min(2, len(raws))
     nrow = math.ceil(len(raws) / ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(6.4 * ncol, 4.4 * nrow), squeeze=False)
-    order = {"exact vs hinge": 0, "twin vs hinge": 1, "twin vs exact": 2}
+    order = {"exact vs hinge": 0, "twin vs hinge": 1, "twin vs exact": 2, "massive vs exact": 3,
+             "twin vs massive": 4}
     for ax, res in zip(axes.ravel(), raws):
         tr = res["trajectory"]
         t = tr["t"]
@@ -118,8 +130,12 @@ def fig_trajectory(raws: list[dict[str, Any]], path: Path) -> Path:
                                      "ls": "-", "zorder": 2},
                   "twin vs hinge": {"color": "tab:purple", "lw": 1.3, "alpha": 1.0,
                                     "ls": ["--", ":", "-."][i % 3], "zorder": 3},
-                  "twin vs exact": {"color": "tab:red", "lw": 1.4, "alpha": 1.0,
-                                    "ls": ["-", "--", ":"][i % 3], "zorder": 4}}.get(
+                  "twin vs exact": {"color": "tab:brown", "lw": 2.2, "alpha": 0.5,
+                                    "ls": ["-", "--", ":"][i % 3], "zorder": 4},
+                  "massive vs exact": {"color": "tab:orange", "lw": 1.2, "alpha": 1.0,
+                                       "ls": ["-", "--", ":"][i % 3], "zorder": 5},
+                  "twin vs massive": {"color": "tab:red", "lw": 1.4, "alpha": 1.0,
+                                      "ls": ["-", "--", ":"][i % 3], "zorder": 6}}.get(
                 kind(k), {"color": "0.5", "lw": 1.0, "ls": "-", "zorder": 1})
             ax.semilogy(t[pos], d[pos], label=k, **st)
             if pos.any():
@@ -161,18 +177,13 @@ def fig_convergence(raws: list[dict[str, Any]], path: Path) -> Path:
         for name, c in res["convergence"].items():
             ax = slots[(0 if len(raws) == 1 else j, name)]
             v = np.asarray(c["values"])
-            if name == "timestep_tied":
-                ax.loglog(v, c["error"], "o-", color="tab:blue", label="to exact")
-                ax.loglog(v[:-1], c["successive"], "s-", color="tab:red", label="successive")
-                vv = v[:-1]
-            else:
-                ax.loglog(v, c["error"], "o-", color="tab:red", label=f"to {c['reference']}")
-                vv = v
+            ax.loglog(v, c["error"], "o-", color="tab:red", label=f"to {c['reference']}")
+            vv = v
             fit = c["fit"]
             ax.loglog(vv, fit["prefactor"] * vv ** fit["order"], "k:", lw=1.2,
                       label=f"order {fit['order']:.2f} (expected {c['expected']:g})")
             ax.set_xlabel(CONVERGENCE_AXES.get(name, c["parameter"]), fontsize=9)
-            ax.set_ylabel(f"max distance in (θ, θ̇),\n{c['T'] / 2:g} ≤ t ≤ {c['T']:g}", fontsize=9)
+            ax.set_ylabel(METRIC_AXES[c.get("metric", "state_late")].format(T=c["T"], half=c["T"] / 2), fontsize=9)
             ax.set_title(f"{CONVERGENCE_TITLES.get(name, name)}\n{_case_title(res)}", fontsize=9.5)
             ax.tick_params(labelsize=8.5)
             ax.legend(fontsize=8)
@@ -257,8 +268,10 @@ def _twin_orbit_length(res: dict[str, Any]) -> int:
 
 
 def _chunk_floor(series: np.ndarray, n: int, max_chunks: int = 20) -> tuple[float, float, float] | None:
-    """(min, median, max) of W1 between each length-n chunk of series and the rest of it: the distance a
-    model run for n samples shows from the hinge by sampling alone. None when series holds < 2 chunks.
+    """(min, median, max) of W1 between each length-n chunk of series and the rest of it.
+
+    The distance a model run for n samples shows from the hinge by sampling alone. None when series
+    holds < 2 chunks.
     """
     k = min(max_chunks, series.size // n)
     if k < 2:
@@ -272,34 +285,38 @@ def _chunk_floor(series: np.ndarray, n: int, max_chunks: int = 20) -> tuple[floa
 
 
 def fig_rdependence(raws: list[dict[str, Any]], path: Path) -> Path:
-    """Distance to the hinge model against r, twin (red) and exact (blue), one column per case.
+    """Distance to the hinge model against r (twin red, massive orange, exact blue); the rods' inertia apart from the pin radius.
 
     Top: Wasserstein distance W1 between the distributions of cos theta1 (grey: the distance between
     the two halves of the hinge's own series, a noise floor; red band and dashed line: range and
     median of the distance of twin-length chunks of the hinge series from the rest, the twin's
-    sampling floor). Bottom: |lambda1 - lambda1(hinge)| with
-    its error bar, and the error bar alone (grey) for scale. The dotted line is proportional to r.
+    sampling floor). Middle: |lambda1 - lambda1(hinge)| with its error bar, and the error bar alone
+    (grey) for scale. The dotted line is proportional to r. Bottom (with the trajectory part): the
+    three parts of the twin's distance from the hinge at t = 10 from the same start, against r: the
+    pin radius (exact vs hinge, ~ r), the rods' inertia (massive vs exact, ~ m r^2) and the engine
+    (twin vs massive), with guides proportional to r and r^2.
     """
     plt = _plt()
     from matplotlib.ticker import NullFormatter
 
     raws = [r for r in raws if "r_dependence" in r]
-    fig, axes = plt.subplots(2, len(raws), figsize=(4.2 * len(raws), 6.2), squeeze=False)
+    rows = 3 if any("trajectory" in r for r in raws) else 2
+    fig, axes = plt.subplots(rows, len(raws), figsize=(4.4 * len(raws), 3.1 * rows), squeeze=False)
     for j, res in enumerate(raws):
-        for fam in ("exact", "twin"):
-            rows = sorted((m["spec"]["r"], lab) for lab, m in res["models"].items()
-                          if m["spec"]["model"] == fam and set(m["spec"]) <= {"model", "r"}
-                          and f"{lab} vs hinge" in res["comparisons"])
-            if not rows:
+        for fam in ("exact", "massive", "twin"):
+            rows_f = sorted((m["spec"]["r"], lab) for lab, m in res["models"].items()
+                            if m["spec"]["model"] == fam and set(m["spec"]) <= {"model", "r"}
+                            and f"{lab} vs hinge" in res["comparisons"])
+            if not rows_f:
                 continue
-            r = np.array([x[0] for x in rows])
-            tests = [res["comparisons"][f"{lab} vs hinge"]["tests"] for _r, lab in rows]
+            r = np.array([x[0] for x in rows_f])
+            tests = [res["comparisons"][f"{lab} vs hinge"]["tests"] for _r, lab in rows_f]
             w1 = [t["hist_cos_theta1"]["wasserstein"] for t in tests]
-            axes[0, j].loglog(r, w1, "o-" if fam == "twin" else "s:", color=_COLORS[fam], label=fam)
+            fmt = {"twin": "o-", "massive": "d--", "exact": "s:"}[fam]
+            axes[0, j].loglog(r, w1, fmt, color=_COLORS[fam], label=fam)
             d = np.abs([t["lambda1"]["diff"] for t in tests])
             e = np.array([t["lambda1"]["err"] for t in tests])
-            axes[1, j].errorbar(r, d, yerr=e, fmt="o-" if fam == "twin" else "s:", color=_COLORS[fam],
-                                capsize=2, label=fam)
+            axes[1, j].errorbar(r, d, yerr=e, fmt=fmt, color=_COLORS[fam], capsize=2, label=fam)
             if fam == "exact":
                 axes[1, j].plot(r, e, color="0.6", lw=0.8, label="error bar (exact)")
                 axes[0, j].loglog(r, w1[-1] * r / r[-1], "k:", lw=0.8, label="∝ r")
@@ -318,11 +335,39 @@ def fig_rdependence(raws: list[dict[str, Any]], path: Path) -> Path:
         axes[0, j].set_ylabel("W1(cos θ1 of the model, of hinge)")
         axes[1, j].set_xscale("log")
         axes[1, j].set_ylabel("|λ1 − λ1(hinge)| (1 / time unit)")
+        if rows == 3:
+            _rdependence_parts(axes[2, j], res)
         for ax in axes[:, j]:
             ax.set_xlabel("pin radius r")
             ax.legend(fontsize=6)
             ax.xaxis.set_minor_formatter(NullFormatter())
     return _save(plt, fig, path, dpi=120)
+
+
+def _rdependence_parts(ax, res: dict[str, Any], t_at: float = 10.0) -> None:
+    """The pin radius, the rods' inertia and the engine apart: pair distances at t = ``t_at`` against r."""
+    tr = res.get("trajectory")
+    if tr is None:
+        ax.set_visible(False)
+        return
+    i = min(len(tr["t"]) - 1, round(t_at / tr["h"]))
+    rs = np.array(sorted(tr["r_values"]))
+    for kind, (what, color) in PAIR_KINDS.items():
+        a, b = kind.split(" vs ")
+        d = []
+        for r in rs:
+            key = f"{a} r={r:g} vs " + ("hinge" if b == "hinge" else f"{b} r={r:g}")
+            d.append(float(tr["distance"][key][i]) if key in tr["distance"] else np.nan)
+        d = np.array(d)
+        if np.all(~np.isfinite(d) | (d <= 0)):
+            continue
+        ax.loglog(rs, d, "o-", color=color, label=f"{kind}: {what}")
+        k = int(np.nanargmax(rs * np.isfinite(d)))
+        p = 1 if kind == "exact vs hinge" else 2 if kind == "massive vs exact" else None
+        if p is not None:
+            ax.loglog(rs, d[k] * (rs / rs[k]) ** p, ":", color=color, lw=0.8, label=f"∝ r{'²' if p == 2 else ''}")
+    ax.set_ylabel(f"distance in (θ, θ̇) at t = {tr['t'][i]:g}")
+    ax.set_title("the parts of the twin's distance from hinge", fontsize=8.5)
 
 
 def fig_softness(raws: list[dict[str, Any]], path: Path) -> Path:

@@ -119,7 +119,7 @@ def _is_hyperbolic(p: dict[str, Any]) -> bool:
 
 
 def softness_answer(points: list[dict[str, Any]], potential: dict[str, Any]) -> dict[str, Any]:
-    """The answer of the sweep: does the smallest angle fall towards zero as the closure softens?
+    """The answer of the sweep: does the smallest angle fall towards zero as the closure softens.
 
     ``points`` are :func:`softness_point` results of twins with solref (tau, 1) (the ``damped``
     series, stiff to soft), (tau, 1/tau) (the ``spring`` series: undamped-like closure of

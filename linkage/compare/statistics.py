@@ -47,8 +47,9 @@ def ks_statistic(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def _permutation_test(statistic, A: np.ndarray, B: np.ndarray, n_perm: int, seed: int) -> tuple[float, float]:
-    """(observed statistic(A, B), permutation p-value (1 + count) / (1 + n_perm)) over relabellings of
-    the pooled rows of A (na, ...) and B (nb, ...) (rows: blocks or batches, exchangeable under the null).
+    """(observed statistic(A, B), permutation p-value (1 + count) / (1 + n_perm)).
+
+    Over relabellings of the pooled rows of A (na, ...) and B (nb, ...) (rows: blocks or batches, exchangeable under the null).
     """
     obs = statistic(A, B)
     pool = np.concatenate([A, B], axis=0)
@@ -273,8 +274,7 @@ def blocked_estimate(x: np.ndarray, statistic=np.mean, *, counts=(32, 16, 8, 4))
 
 
 def segment_estimates(segments: np.ndarray, stderr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Conservative standard errors (k,) of exponents from their per-segment estimates (nseg, k), and
-    their degrees of freedom (k,).
+    """Conservative standard errors (k,) and degrees of freedom (k,) of exponents from segments (nseg, k).
 
     The larger of the run's own error (``stderr``, nseg - 1 degrees of freedom) and the error from
     neighbouring segments merged in pairs (nseg/2 longer segments, nseg/2 - 1 degrees of freedom).

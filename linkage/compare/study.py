@@ -123,7 +123,23 @@ def _case_key(torque: str, mu: float, nu: float) -> dict[str, Any]:
 def _specs(p: Preset) -> list[dict[str, Any]]:
     out = [spec("hinge")]
     out += [spec("exact", r=r) for r in p.exact_r]
+    out += [spec("massive", r=r) for r in p.twin_r]
     out += [spec("twin", r=r) for r in p.twin_r]
+    return out
+
+
+def _pairs(p: Preset, labels) -> list[tuple[str, str]]:
+    """The compared pairs (a, b) of labels.
+
+    Every model against the hinge, then at each r of the twin: twin against massive (the engine),
+    massive against exact (the rods' inertia), twin against exact.
+    """
+    out = [(lab, "hinge") for lab in labels if lab != "hinge"]
+    for r in p.twin_r:
+        tw, ms, ex = (label(spec(m, r=r)) for m in ("twin", "massive", "exact"))
+        out.append((tw, ms))
+        if r in p.exact_r:
+            out += [(ms, ex), (tw, ex)]
     return out
 
 
@@ -155,7 +171,7 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
     if "convergence" in parts:
         n_parts += len(conv.STUDIES)
     if "statistics" in parts:
-        n_parts += 3 * len(specs) + (len(specs) - 1) + sum(1 for r in p.twin_r if r in p.exact_r)
+        n_parts += 3 * len(specs) + len(_pairs(p, [label(s) for s in specs]))
     if "softness" in parts:
         n_parts += len(p.taus) + len(p.spring_taus) + 1
     prog.add(n_parts)
@@ -181,7 +197,9 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
         for name, st in conv.STUDIES.items():
             res["convergence"][name] = part(
                 f"convergence-{name}", {"T": p.conv_T, "values": list(st["values"]), "h": 0.1,
-                                        "window": "late half"},
+                                        "metric": st["metric"], "reference": st["reference"],
+                                        "fixed": {k: (list(v) if isinstance(v, tuple) else v)
+                                                  for k, v in st["fixed"].items()}},
                 lambda name=name: conv.convergence_study(name, torque, mu, nu, x_h, T=p.conv_T),
                 f"convergence in {name}")
     if "statistics" in parts:
@@ -204,8 +222,7 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
             models[lab] = {"spec": s, "orbit": orbit, "lyapunov": lyap, "angles": ang,
                            "summary": stat.summarize(orbit, lyap, ang),
                            "settings": {"orbit": o_set, "lyapunov": l_set, "angles": a_set}}
-        pairs = [(lab, "hinge") for lab in models if lab != "hinge"]
-        pairs += [(label(spec("twin", r=r)), label(spec("exact", r=r))) for r in p.twin_r if r in p.exact_r]
+        pairs = _pairs(p, models)
         comparisons = {}
         for a, b in pairs:
             c_set = {"a": models[a]["settings"], "b": models[b]["settings"], "n_perm": p.n_perm,
@@ -216,7 +233,7 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
         res["models"] = models
         res["comparisons"] = comparisons
         res["r_dependence"] = {fam: stat.r_dependence(comparisons, models, family=fam)
-                               for fam in ("exact", "twin")}
+                               for fam in ("exact", "massive", "twin")}
     if "softness" in parts:
         pts = []
         s_set = {"T_orbit": p.soft_orbit_T, "T_lyap": p.soft_lyap_T, "T_angles": p.soft_angles_T,
@@ -260,7 +277,8 @@ def compact(res: dict[str, Any]) -> dict[str, Any]:
                                                 for k, d in tr["distance"].items()}}
     if "convergence" in res:
         out["convergence"] = {k: {"parameter": c["parameter"], "values": c["values"], "error": c["error"],
-                                  "error_sup": c["error_sup"],
+                                  "error_sup": c["error_sup"], "metric": c.get("metric", "state_late"),
+                                  "component": c.get("component"), "prefactor": c["fit"]["prefactor"],
                                   "successive": c["successive"], "order": c["fit"]["order"],
                                   "pairwise": c["fit"]["pairwise"], "expected": c["expected"],
                                   "reference": c["reference"], "T": c["T"]}
@@ -358,8 +376,9 @@ def verdicts(res: dict[str, Any]) -> dict[str, Any]:
 
 @contextlib.contextmanager
 def _session(preset: str | None, quick: bool, out_dir, cache_dir, use_cache: bool, progress: bool, bar: Any):
-    """(preset name, part cache, progress bar) of one run: validates the preset, puts the cache in
-    ``OUT/cache`` unless told otherwise, and opens (and finally closes) a tqdm bar if asked for one.
+    """(preset name, part cache, progress bar) of one run.
+
+    Validates the preset, puts the cache in ``OUT/cache`` unless told otherwise, and opens (and finally closes) a tqdm bar if asked for one.
     """
     name = preset or ("quick" if quick else "full")
     if name not in PRESETS:
@@ -384,7 +403,7 @@ def run_comparison(torque: str = "self", mu: float = 0.06, nu: float = PAPER_NU,
                    out_dir: str | Path | None = None, quick: bool = True, *,
                    preset: str | None = None, cache_dir: str | Path | None = None, use_cache: bool = True,
                    parts=PARTS, progress: bool = False, bar: Any = None) -> dict[str, Any]:
-    """Compare the twin with the exact and hinge models at one parameter set; optionally write a report.
+    """Compare the twin with the massive, exact and hinge models at one parameter set; optionally write a report.
 
     Parameters
     ----------

@@ -38,15 +38,15 @@ def trajectory_section(out: dict[str, Any]) -> list[str]:
 
 
 def convergence_section(out: dict[str, Any]) -> list[str]:
-    """Lines: the convergence table (errors per value, observed and expected orders)."""
-    lines = ["| study | parameter (values) | max distance over T/2 ≤ t ≤ T | observed order | expected |",
-             "|---|---|---|---|---|"]
+    """Lines: the convergence table (errors per value, observed and expected orders, prefactor)."""
+    lines = ["| study | what it isolates | parameter (values) | error | observed order | e = C v^p: C | expected |",
+             "|---|---|---|---|---|---|---|"]
     for name, c in out["convergence"].items():
         vals = ", ".join(f"{v:g}" for v in c["values"])
-        errs = c["successive"] if name == "timestep_tied" else c["error"]
-        what = "successive: " if name == "timestep_tied" else f"to {c['reference']}: "
-        lines.append(f"| {name} | {c['parameter']} ({vals}) | {what}" + ", ".join(f"{e:.2g}" for e in errs)
-                     + f" | {c['order']:.2f} | {c['expected']:g} |")
+        what = ("max \\|Δθ\\| to " if c.get("metric") == "theta" else "late max distance to ") + f"{c['reference']}: "
+        lines.append(f"| {name} | {c.get('component') or ''} | {c['parameter']} ({vals}) | {what}"
+                     + ", ".join(f"{e:.2g}" for e in c["error"])
+                     + f" | {c['order']:.2f} | {c.get('prefactor', float('nan')):.2g} | {c['expected']:g} |")
     return lines
 
 

@@ -65,13 +65,15 @@ def time_to_tolerance(t: np.ndarray, d: np.ndarray, tol: float) -> float | None:
 def divergence(torque: str, mu: float, nu: float, x_hinge: np.ndarray, *, r_values=(0.1,),
                T: float = 200.0, h: float = 0.1, tolerances=TOLERANCES,
                twin_options: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Twin, exact and hinge from the same point: distances against time and times to tolerances.
+    """Twin, massive, exact and hinge from the same point: distances against time and times to tolerances.
 
-    For each r in ``r_values``: the twin (default geometry but for r; options ``twin_options``) and
-    ``exact`` at that r start at the same point of their closure surface, the hinge at the common
-    point ``x_hinge`` (its distance to the others at t = 0 is O(r)). Returns ``t`` (m + 1,),
-    ``distance`` {pair: (m + 1,)} for the pairs ``"twin r=.. vs exact r=.."``, ``"twin r=.. vs hinge"``,
-    ``"exact r=.. vs hinge"``, ``time_to_tol`` {pair: {str(tol): time or None}} and ``models``.
+    For each r in ``r_values``: the twin (default geometry but for r; options ``twin_options``),
+    ``massive`` (the twin's rods) and ``exact`` (massless rods) at that r start at the same point of
+    their closure surface, the hinge at the common point ``x_hinge`` (its distance to the others at
+    t = 0 is O(r)). Returns ``t`` (m + 1,), ``distance`` {pair: (m + 1,)} for the pairs
+    ``"twin r=.. vs massive r=.."`` (the engine's error), ``"massive r=.. vs exact r=.."`` (the rods'
+    inertia), ``"twin r=.. vs exact r=.."``, ``"twin r=.. vs hinge"``, ``"exact r=.. vs hinge"`` (the
+    pin radius), ``time_to_tol`` {pair: {str(tol): time or None}} and ``models``.
     """
     opts = dict(twin_options or {})
     t = np.arange(round(T / h) + 1) * h
@@ -79,9 +81,13 @@ def divergence(torque: str, mu: float, nu: float, x_hinge: np.ndarray, *, r_valu
     dist: dict[str, np.ndarray] = {}
     for r in r_values:
         tw_s = spec("twin", r=r, **opts)
+        ms_s = spec("massive", r=r, rod_mass=opts.get("rod_mass"))
         ex_s = spec("exact", r=r)
         tw = sample_states(tw_s, torque, mu, nu, x_hinge, T=T, h=h)
+        ms = sample_states(ms_s, torque, mu, nu, x_hinge, T=T, h=h)
         ex = sample_states(ex_s, torque, mu, nu, x_hinge, T=T, h=h)
+        dist[f"{label(tw_s)} vs {label(ms_s)}"] = state_distance(tw, ms)
+        dist[f"{label(ms_s)} vs {label(ex_s)}"] = state_distance(ms, ex)
         dist[f"{label(tw_s)} vs {label(ex_s)}"] = state_distance(tw, ex)
         dist[f"{label(tw_s)} vs hinge"] = state_distance(tw, hinge)
         dist[f"{label(ex_s)} vs hinge"] = state_distance(ex, hinge)

@@ -99,13 +99,61 @@ def _trajectory(a) -> dict[str, Any]:
 
 
 def _montecarlo(a) -> dict[str, Any]:
-    from linkage.electronic.montecarlo import monte_carlo
+    from linkage.electronic.montecarlo import monte_carlo, run_study
+    from linkage.outputs import atomic_path, check_output_file
 
-    r = monte_carlo(n=a.n, tol_rc=a.tol, is_spread=a.is_spread, n_spread=a.n_spread,
-                    temp_range=(a.tmin, a.tmax_c), T=a.T, seed=a.seed)
+    check_output_file(a.out, "--out", suffixes=(".json",))
+    check_output_file(a.plot, "--plot", suffixes=(".png",))
+    if a.from_file:
+        r = json.loads(open(a.from_file, encoding="utf-8").read())
+        _plot_study(a.plot, r)
+        return {"plot": a.plot}
+
+    def progress(*args) -> None:
+        print(f"\rmonte carlo: {' '.join(str(x) for x in args[:-2])} {args[-2]}/{args[-1]} circuits",
+              end="", file=sys.stderr, flush=True)
+
+    if a.study is not None:
+        names = None if a.study == "all" else tuple(a.study.split(","))
+        r = run_study(names, n=a.n, T=a.T, seed=a.seed, progress=progress)
+        summary: Any = {k: v["summary"]["fractions"] for k, v in r["configs"].items()}
+    else:
+        r = monte_carlo(n=a.n, tol_rc=a.tol, is_spread=a.is_spread, n_spread=a.n_spread,
+                        temp_range=(a.tmin, a.tmax_c), T=a.T, seed=a.seed, trim=a.trim, progress=progress)
+        summary = r["summary"]
+    print(file=sys.stderr)
+    if a.plot and a.study is not None:
+        _plot_study(a.plot, r)
+    if a.out:
+        with atomic_path(a.out) as tmp:
+            tmp.write_text(json.dumps(jsonable(r), indent=1) + "\n")
     if not a.json:
-        print(json.dumps(jsonable(r["summary"]), indent=1))
+        print(json.dumps(jsonable(summary), indent=1))
     return r
+
+
+def _plot_study(path: str | None, r: dict[str, Any]) -> None:
+    """The Monte Carlo figure of a :func:`run_study` result (its circuits' mu_k and fates) as a PNG."""
+    if not path:
+        raise ValueError("--plot FILE.png is needed to draw the study")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from linkage.electronic.montecarlo import draw_montecarlo
+    from linkage.outputs import atomic_path
+
+    cfg = r["configs"]
+    mus = {c["label"]: [m for x in c["circuits"] for m in x["mu_k"]] for c in cfg.values()}
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    draw_montecarlo(axes, mus, {c["label"]: c["summary"] for c in cfg.values()})
+    axes[0].set_title(r"$\mu_k$ of the drawn circuits (distribution)", fontsize=9)
+    axes[1].set_title(f"fates of {r['n']} circuits per configuration (ngspice, {r['T']:g} τ)", fontsize=9)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -157,6 +205,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--tmin", type=float, default=27.0, help="temperature range from (C)")
     sp.add_argument("--tmax-c", dest="tmax_c", type=float, default=27.0, help="temperature range to (C)")
     sp.add_argument("--T", type=float, default=300.0)
+    sp.add_argument("--trim", action="store_true", help="trim R1, R4, R7 so that every mu_k is (30)'s")
+    sp.add_argument("--study", default=None, help="run the configurations of docs/electronic.md instead: "
+                    "'all' or names from linkage.electronic.montecarlo.STUDY, comma-separated")
+    sp.add_argument("--out", default=None, help="write the whole result (JSON)")
+    sp.add_argument("--plot", default=None, help="with --study or --from: the figure (PNG)")
+    sp.add_argument("--from", dest="from_file", default=None, help="draw --plot from a study's JSON, run nothing")
     return p
 
 
@@ -167,7 +221,7 @@ def main(argv: list[str] | None = None) -> int:
     a = build_parser().parse_args(argv)
     try:
         out = a.fn(a)
-    except (NgspiceNotFound, NgspiceError, ValueError, TypeError) as exc:
+    except (NgspiceNotFound, NgspiceError, ValueError, TypeError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if a.json:

@@ -31,8 +31,9 @@ RELTOL_SWEEP_TMAXES = (1e-6, 1.25e-7)
 
 
 def start_state(seed: int = 0, transient: float = START_TRANSIENT) -> np.ndarray:
-    """A 7-state (theta, u, w) on the attractor of (27) at (30): the project's circuit kernel from its
-    initial state ``seed`` after ``transient`` tau.
+    """A 7-state (theta, u, w) on the attractor of (27) at (30).
+
+    The project's circuit kernel from its initial state ``seed`` after ``transient`` tau.
     """
     from linkage.reduced import make_reduced
 
@@ -62,8 +63,10 @@ def observed_orders(h, e) -> list[float | None]:
 def convergence_study(*, T: float = HORIZON, tmaxes=TMAXES, reltols=RELTOLS, tmax_reltol: float = TMAX_SWEEP_RELTOL,
                       reltol_tmaxes=RELTOL_SWEEP_TMAXES, nle: str = "poly", seed: int = 0,
                       workers: int | None = None) -> dict[str, Any]:
-    """The study: errors and observed orders in tmax (at ``tmax_reltol``) and in reltol (at each of
-    ``reltol_tmaxes``): rows ``tmax_sweep`` and ``reltol_sweep`` (a list of row lists).
+    """The study: errors and observed orders in tmax and in reltol.
+
+    In tmax at ``tmax_reltol``, in reltol at each of ``reltol_tmaxes``: rows ``tmax_sweep`` and
+    ``reltol_sweep`` (a list of row lists).
 
     Also reports ``model``: the distance at ``T`` between the reference and the project's (27)
     (through (25)): that of the nominal netlist (finite A0 = 1e6, the variant ``nle``) and that

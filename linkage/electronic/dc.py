@@ -95,8 +95,10 @@ def _plt():
 
 
 def plot_fig16(path: str | Path, *, umax: float = 0.06) -> Path:
-    """Fig. 16 redrawn: the pair's DC characteristic by ngspice against alpha U + beta U^3, its
-    deviation, and mu of (26) against the temperature (note 10). Writes a PNG; returns its path.
+    """Fig. 16 redrawn, a PNG at ``path``; returns its path.
+
+    The pair's DC characteristic by ngspice against alpha U + beta U^3, its deviation, and mu of
+    (26) against the temperature (note 10).
     """
     out = check_output_file(path, "path", suffixes=(".png",))
     assert out is not None

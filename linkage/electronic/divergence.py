@@ -46,14 +46,17 @@ class DivergenceResult:
 
 def largest_exponent(system, x0=None, *, T: float = 1000.0, interval: float = 5.0, d0: float = 1e-4,
                      transient: float = 20.0, chains: int = 1, seed: int | None = 0, dt: float | None = None,
-                     coords: slice = slice(0, 7), nbatch: int = 10, workers: int | None = None) -> DivergenceResult:
+                     coords: slice = slice(0, 7), nbatch: int = 10, workers: int | None = None,
+                     progress=None) -> DivergenceResult:
     """lambda_1 of ``system`` from nearby runs (any system with ``advance``: the electronic twin or (27)).
 
     ``T``: recorded time per chain (tau); ``interval``: renormalisation interval; ``d0``: the
     separation (normalised units); ``transient``: intervals within this time after the start are
     run (aligning the separation with the unstable direction) but not counted; ``chains``: independent
     pairs from ``system.initial_state(seed + i)`` (``x0``: the first chain's start); ``dt``: the step
-    handed to ``advance`` (default ``system.default_dt``); ``coords``: the state entries of the distance.
+    handed to ``advance`` (default ``system.default_dt``); ``coords``: the state entries of the distance;
+    ``progress(done, total)``: called after each interval (``total`` counts the transient's too).
+    Ctrl-C ends it (KeyboardInterrupt) after the runs of the current interval.
     """
     if not (T > 0 and interval > 0 and d0 > 0 and transient >= 0 and chains >= 1):
         raise ValueError(f"need T, interval, d0 > 0, transient >= 0, chains >= 1; got T={T!r}, "
@@ -95,6 +98,8 @@ def largest_exponent(system, x0=None, *, T: float = 1000.0, interval: float = 5.
                     logs[c, i - n_skip] = math.log(d / d0)
                 pert[c] = refs[c] + diff * (d0 / d)
             t += h
+            if progress is not None:
+                progress(i + 1, n_skip + n_rec)
     rates = logs / h
     blocks = np.concatenate([np.array_split(r, nbatch) for r in rates])
     means = np.array([b.mean() for b in blocks])

@@ -38,8 +38,9 @@ def thermal_voltage(temp_c: float = TNOM_C) -> float:
 
 
 def diode_pair_fit(alpha: float, beta: float, temp_c: float = TNOM_C, gmin: float = GMIN) -> tuple[float, float]:
-    """(IS in A, N) of two antiparallel diodes whose current 2 IS sinh(U/(N Vt)) + 2 gmin U has the
-    Taylor series alpha U + beta U^3 + O(U^5) at ``temp_c`` (alpha in S, beta in A/V^3).
+    """(IS in A, N) of two antiparallel diodes with the Taylor series alpha U + beta U^3 + O(U^5).
+
+    Their current 2 IS sinh(U/(N Vt)) + 2 gmin U at ``temp_c`` (alpha in S, beta in A/V^3).
     """
     if not (alpha > 2 * gmin and beta > 0):
         raise ValueError(f"the diode pair needs alpha > 2 gmin = {2 * gmin:g} S and beta > 0, got "
@@ -75,8 +76,10 @@ def element_values(**overrides: float) -> dict[str, float]:
 
 @dataclasses.dataclass(frozen=True)
 class Subsystem:
-    """The elements of subsystem k as (23) sees them (SI): NIC R1, R2, R3; R; C; R0; k (rad/(s V));
-    the nonlinear element's alpha (S) and beta (A/V^3) at the run's temperature.
+    """The elements of subsystem k as (23) sees them (SI).
+
+    NIC R1, R2, R3; R; C; R0; k (rad/(s V)); the nonlinear element's alpha (S) and beta (A/V^3) at
+    the run's temperature.
     """
 
     R1: float

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from linkage.catalog import SYSTEM_INFO
 from linkage.electronic.elements import (
     DEFAULT_VARIANTS,
     Normalisation,
@@ -27,8 +28,9 @@ from linkage.electronic.elements import (
 from linkage.electronic.netlist import RUN_PARAMS, STATE_PARAMS, Template, load_template
 from linkage.electronic.ngspice import read_wrdata, run_ngspice
 
-#: The state of the electronic system: the generator's 7 (as (27)) and the demodulator's 6.
-STATE_NAMES = ("theta1", "theta2", "theta3", "u1", "u2", "u3", "w", "x1", "x2", "x3", "y1", "y2", "y3")
+#: The state of the electronic system: the generator's 7 (as (27)) and the demodulator's 6 (the
+#: catalog's entry of "circuit-spice").
+STATE_NAMES = SYSTEM_INFO["circuit-spice"].state
 #: The netlist's output vectors, in the order of STATE_NAMES.
 VECTORS = ("v(th1)", "v(th2)", "v(th3)", "v(u1)", "v(u2)", "v(u3)", "v(w)", "v(dx1)", "v(dx2)", "v(dx3)",
            "v(dy1)", "v(dy2)", "v(dy3)")
@@ -44,9 +46,10 @@ TMAX_MAX_FRACTION = 1 / 20
 
 @dataclasses.dataclass
 class SpiceRun:
-    """One ngspice run: ``t`` (m,) in tau, ``X`` (m, 13) states (``STATE_NAMES``), ``info`` its counters
-    (``wall_s``, ``timepoints``, ``accepted``, ``rejected``, ``iterations``, ``analysis_s``, ``samples``,
-    ``tau``).
+    """One ngspice run: ``t`` (m,) in tau, ``X`` (m, 13) states (``STATE_NAMES``), ``info`` its counters.
+
+    The counters: ``wall_s``, ``timepoints``, ``accepted``, ``rejected``, ``iterations``,
+    ``analysis_s``, ``samples``, ``tau``.
     """
 
     t: np.ndarray

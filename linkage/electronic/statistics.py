@@ -106,8 +106,9 @@ def ensemble_statistics(system, *, T: float, transient: float = 50.0, chains: in
 
 
 def compare(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
-    """z-scores (a - b) / sqrt(err_a^2 + err_b^2) of the common scalar statistics, and the chi^2 per bin
-    of the G histograms (``hist_G_chi2``, ``hist_G_bins``: the bins where either is nonzero).
+    """The z-scores (a - b) / sqrt(err_a^2 + err_b^2) of the common scalar statistics, and a chi^2.
+
+    The chi^2 of the G histograms (``hist_G_chi2``, ``hist_G_bins``: the bins where either is nonzero).
     """
     z = {}
     for k, v in a.items():
@@ -123,8 +124,9 @@ def compare(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
 
 def statistics_comparison(*, T_spice: float = 5000.0, T_27: float = 20000.0, chains: int = 8, nseg: int = 8,
                           seed: int = 0, spice_params: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The electronic twin at (30) (``spice_params`` for ``make_circuit_spice``) against (27) at the same
-    (26) parameters: both statistics and their comparison.
+    """The electronic twin at (30) against (27) at the same (26) parameters.
+
+    ``spice_params``: for ``make_circuit_spice``. Returns both statistics and their comparison.
     """
     from linkage.electronic.system import make_circuit_spice
     from linkage.reduced import make_reduced
@@ -150,13 +152,26 @@ def _plt():
 
 
 def plot_theta_space(path: str | Path, X_spice: np.ndarray, X_27: np.ndarray, theta_demod: np.ndarray) -> Path:
-    """Fig. 22 (a)/(d) side by side: trajectories in (theta1, theta2, theta3) mod 2 pi of (27), of the
-    VCO phases and of the demodulated phases of the ngspice run.
+    """Fig. 22 (a)/(d) side by side: trajectories in (theta1, theta2, theta3) mod 2 pi.
+
+    Of (27), of the VCO phases and of the demodulated phases of the ngspice run.
     """
     out = check_output_file(path, "path", suffixes=(".png",))
     assert out is not None
     plt = _plt()
     fig = plt.figure(figsize=(13.5, 4.8))
+    draw_theta_space(fig, X_spice, X_27, theta_demod)
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, dpi=100, format="png")
+    plt.close(fig)
+    return out
+
+
+def draw_theta_space(fig, X_spice: np.ndarray, X_27: np.ndarray, theta_demod: np.ndarray) -> None:
+    """Draw the three panels of :func:`plot_theta_space` into the matplotlib figure ``fig``.
+
+    ``X_spice`` (m, 13) or (m, 7+), ``X_27`` (m', 7): states; ``theta_demod`` (m, 3): radians.
+    """
     panels = ((X_27[:, :3], "(27), project's kernel"), (X_spice[:, :3], "ngspice: VCO phases"),
               (theta_demod, "ngspice: demodulated arg(x + iy)"))
     for i, (th, title) in enumerate(panels):
@@ -169,10 +184,6 @@ def plot_theta_space(path: str | Path, X_spice: np.ndarray, X_27: np.ndarray, th
         ax.set_zlabel(r"$\theta_3$")
         ax.set_box_aspect(None, zoom=0.88)
     fig.subplots_adjust(left=0.0, right=0.97, bottom=0.03, top=0.9, wspace=0.05)
-    with atomic_path(out) as tmp:
-        fig.savefig(tmp, dpi=100, format="png")
-    plt.close(fig)
-    return out
 
 
 def plot_histograms(path: str | Path, hists: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]], *,
@@ -182,6 +193,17 @@ def plot_histograms(path: str | Path, hists: dict[str, tuple[np.ndarray, np.ndar
     assert out is not None
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.2, 4.2))
+    draw_histograms(ax, hists, xlabel=xlabel, title=title)
+    fig.tight_layout()
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    return out
+
+
+def draw_histograms(ax, hists: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]], *,
+                    xlabel: str = r"$G = \sum\cos\theta_k$", title: str = "") -> None:
+    """Draw the histograms of :func:`plot_histograms` ({label: (edges, density, err)}) into the axes ``ax``."""
     for label, (edges, dens, err) in hists.items():
         c = 0.5 * (edges[1:] + edges[:-1])
         ax.errorbar(c, dens, yerr=err, fmt="-", lw=1, capsize=1.5, label=label)
@@ -190,8 +212,3 @@ def plot_histograms(path: str | Path, hists: dict[str, tuple[np.ndarray, np.ndar
     if title:
         ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    with atomic_path(out) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    return out

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from linkage.catalog import COMMON, PARAMETERS
 from linkage.electronic.elements import DEFAULT_VARIANTS, VARIANTS, element_values, elements_for
 from linkage.electronic.generator import (
     RELTOL_DEFAULT,
@@ -17,9 +18,15 @@ from linkage.electronic.generator import (
 )
 from linkage.electronic.netlist import RUN_PARAMS, STATE_PARAMS, load_template
 from linkage.electronic.ngspice import find_ngspice
+from linkage.reduced import checks
 
-#: Registry name of the electronic twin.
+#: Registry name of the electronic twin (its entry in linkage.catalog.SYSTEM_INFO).
 NAME = "circuit-spice"
+#: Most steps of ``tmax`` one ngspice process may take (about 17 minutes at 21 us each; the CLI's
+#: ``--max-steps`` counts samples first): a longer run is split into calls.
+MAX_SIMULATOR_STEPS = 5e7
+#: Most samples one ngspice process may record (its text output is ~220 bytes per sample).
+MAX_SAMPLES = 500_000
 #: Default sampling interval (tau): ~6 samples per carrier period, 8 us at the nominal t0.
 DT_DEFAULT = 0.05
 #: Transient of (27) that puts the default initial state on its attractor (tau).
@@ -49,6 +56,8 @@ class CircuitSpiceSystem:
     phys_dim = 13
     autonomous = False
     state_names = STATE_NAMES
+    #: No tangent map (``advance_tangent`` raises :class:`NoTangentMap`).
+    has_tangent = False
 
     def __init__(self, generator: Generator, *, start: str = "attractor") -> None:
         if start not in ("attractor", "small"):
@@ -74,8 +83,10 @@ class CircuitSpiceSystem:
     # ------------------------------------------------------------------ analysis.System
 
     def initial_state(self, seed: int | None = None) -> np.ndarray:
-        """A state (13,) deterministic in seed: (27)'s initial state (theta on the Schwarz surface, |u| = 0.01,
-        w = sum cos theta), run through (27) for ATTRACTOR_TRANSIENT tau at this circuit's (26) values
+        """A state (13,) deterministic in seed.
+
+        (27)'s initial state (theta on the Schwarz surface, |u| = 0.01, w = sum cos theta), run
+        through (27) for ATTRACTOR_TRANSIENT tau at this circuit's (26) values
         (``start="attractor"``, the default: ngspice would spend ~40 tau leaving the trivial
         equilibrium), or as it is (``start="small"``); the demodulator at rest.
         """
@@ -90,8 +101,9 @@ class CircuitSpiceSystem:
 
     def run(self, x, t: float, dt: float, nsamples: int) -> SpiceRun:
         """One ngspice run: ``nsamples`` states every ``dt`` tau after ``(x, t)`` with its counters."""
-        _check(t, dt, nsamples)
-        r = self.generator.run(self._state(x), float(t), float(dt), int(nsamples))
+        t = checks.step_args(t, dt, nsamples)
+        self._check_size(float(dt) * int(nsamples), int(nsamples), "dt x nsamples")
+        r = self.generator.run(self._state(x), t, float(dt), int(nsamples))
         self.last_run = r.info
         if not np.all(np.isfinite(r.X)):
             raise ValueError(f"{NAME}: the run from t={t} became non-finite")
@@ -99,7 +111,8 @@ class CircuitSpiceSystem:
 
     def advance(self, x, t: float, dt: float, nsteps: int) -> np.ndarray:
         """The state after ``nsteps * dt`` tau from ``x`` at ``t`` (one ngspice run)."""
-        _check(t, dt, nsteps)
+        t = checks.step_args(t, dt, nsteps)
+        self._check_size(float(dt) * int(nsteps), 1, "dt x nsteps")
         return self.run(x, t, float(dt) * int(nsteps), 1).X[-1]
 
     def trajectory(self, x, t: float, dt: float, nsamples: int, every: int) -> np.ndarray:
@@ -108,7 +121,9 @@ class CircuitSpiceSystem:
         Equal to repeated :meth:`advance` to the simulator's tolerance (each run restarts its
         integration history), not to round-off.
         """
-        _check(t, dt, every)
+        t = checks.step_args(t, dt, every)
+        checks.step_args(t, dt, nsamples)
+        self._check_size(float(dt) * int(every) * int(nsamples), int(nsamples), "dt x every x nsamples")
         return self.run(x, t, float(dt) * int(every), int(nsamples)).X
 
     def advance_tangent(self, x, t, dt, nsteps, V):
@@ -154,23 +169,21 @@ class CircuitSpiceSystem:
     # ------------------------------------------------------------------ helpers
 
     def _state(self, x) -> np.ndarray:
-        try:
-            a = np.asarray(x, dtype=float)
-        except (TypeError, ValueError):
-            raise TypeError(f"x must be a real array of shape (13,) or (7,), got {x!r}") from None
-        if a.shape not in ((13,), (7,)) or not np.all(np.isfinite(a)):
-            raise ValueError(f"x must be a finite array of shape (13,) {STATE_NAMES} (or the 7 of (27)), "
-                             f"got {x!r}")
+        """A checked copy of the state x, (13,) or (27)'s (7,) completed (TypeError/ValueError naming x)."""
+        a = checks.state_array(x, ((13,), (7,)), "x",
+                               f"{', '.join(STATE_NAMES)}; or the state of (27)")
         return self.generator.full_state(a)
 
-
-def _check(t, dt, n) -> None:
-    if not (isinstance(t, (int, float, np.floating, np.integer)) and math.isfinite(t)):
-        raise ValueError(f"t must be a finite number, got {t!r}")
-    if not (isinstance(dt, (int, float, np.floating)) and math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a positive finite number (tau), got {dt!r}")
-    if not (isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 1):
-        raise ValueError(f"the number of steps/samples must be a positive integer, got {n!r}")
+    def _check_size(self, tau: float, nsamples: int, what: str) -> None:
+        """ValueError naming ``what`` if one process would take too many steps of tmax or samples."""
+        steps = tau * self.generator.norm.t0 / self.generator.tmax
+        if not steps <= MAX_SIMULATOR_STEPS:
+            raise ValueError(f"{what} = {tau:.3g} tau is {steps:.3g} steps of tmax = {self.generator.tmax:g} s "
+                             f"in one ngspice process, more than {MAX_SIMULATOR_STEPS:.0e} (~17 minutes); "
+                             "lower nsteps (or dt) and split the run into calls")
+        if nsamples > MAX_SAMPLES:
+            raise ValueError(f"nsamples = {nsamples} samples in one ngspice process, more than {MAX_SAMPLES}; "
+                             "split the run into calls")
 
 
 #: The keywords of make_circuit_spice besides the netlist's element names.
@@ -199,6 +212,11 @@ def make_circuit_spice(**params: Any) -> CircuitSpiceSystem:
     """
     find_ngspice()
     given = {k: v for k, v in params.items() if v is not None}
+    foreign = sorted(k for k in given if k in (*COMMON, "torque", "regularizer") and k not in OPTIONS)
+    if foreign:
+        what = "; ".join(f"{k} ({PARAMETERS[k].help})" if k in PARAMETERS else k for k in foreign)
+        raise TypeError(f"{NAME} does not take {what}: it takes mu, nu, gamma, Omega (through (26)), "
+                        "the netlist's elements by name and the settings opamp, nle, tmax, reltol, ...")
     tpl = load_template()
     names = set(tpl.element_names) | {"TEMP"}
     elements = {k.upper(): v for k, v in given.items() if k not in OPTIONS}

@@ -68,6 +68,9 @@ class ReducedSystem:
         self.name = name = definition.name
         self.state_names = tuple(definition.state)
         self.dim = len(self.state_names)
+        if kern.dim != self.dim:
+            raise ValueError(f"{name}: the kernels were built for dim={kern.dim} but the state has "
+                             f"{self.dim} components; pass dim={self.dim} to kernels.build")
         self.constrained = bool(kern.constrained)
         self.phys_dim = 4 if self.constrained else self.dim
         self.autonomous = bool(kern.autonomous)
@@ -101,6 +104,7 @@ class ReducedSystem:
         self._k_traj, self._k_tan, self._k_fj, self._k_dop = kern.trajectory, kern.tangent, \
             kern.field_jacobian, kern.dop853
         self._k_cv, self._k_proj = kern.constraint_values, kern.project
+        self._k_tan8 = kern.tangent8
 
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in self.params.items())
@@ -109,16 +113,7 @@ class ReducedSystem:
     # ------------------------------------------------------------------ input checks
 
     def _state(self, x, name: str = "x") -> np.ndarray:
-        try:
-            a = np.array(x, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise TypeError(f"{name} must be a real array of shape ({self.dim},), got {x!r}") from None
-        if a.shape != (self.dim,):
-            raise ValueError(f"{name} must have shape ({self.dim},) ({', '.join(self.state_names)}), "
-                             f"got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"{name} must be finite, got {a!r}")
-        return a
+        return checks.state_array(x, ((self.dim,),), name, ", ".join(self.state_names))
 
     def _entry_state(self, x) -> np.ndarray:
         """Checked copy of x; projected (if within input_tol) for the projected constrained systems."""
@@ -147,7 +142,9 @@ class ReducedSystem:
         warnings.warn(msg, ConstraintDriftWarning, stacklevel=3)
 
     def _fast_state(self, x, name: str = "x") -> np.ndarray:
-        """X as a C-contiguous float64 (n,) array without a copy where possible (the kernels copy;
+        """The state as a C-contiguous float64 array.
+
+        X as a C-contiguous float64 (n,) array without a copy where possible (the kernels copy;
         they check finiteness and the constraint themselves).
         """
         try:
@@ -181,7 +178,9 @@ class ReducedSystem:
     # ------------------------------------------------------------------ System interface
 
     def initial_state(self, seed: int | None = None) -> np.ndarray:
-        """A state on the constraint (if any), deterministic in seed (None means 0): the
+        """A valid initial state, deterministic in seed.
+
+        A state on the constraint (if any), deterministic in seed (None means 0): the
         definition's rule (linkage.reduced.systems), e.g. a point of the surface and a random
         tangent velocity, |theta_dot| = sqrt(2 W) without torque and 0.01 with a law.
         """
@@ -202,7 +201,9 @@ class ReducedSystem:
         return X[0]
 
     def trajectory(self, x, t: float, dt: float, nsamples: int, every: int) -> np.ndarray:
-        """(nsamples, n) states after every ``every`` RK4 steps, in one compiled call; equals
+        """States sampled every ``every`` RK4 steps.
+
+        (nsamples, n) states after every ``every`` RK4 steps, in one compiled call; equals
         repeated :meth:`advance` (to round-off in the time of the circuit's carrier).
         """
         t = checks.step_args(t, dt, every)
@@ -232,36 +233,52 @@ class ReducedSystem:
             raise TypeError(f"V must be a real array of shape ({self.dim}, k), got {V!r}") from None
         if Vm.ndim != 2 or Vm.shape[0] != self.dim or Vm.shape[1] < 1:
             raise ValueError(f"V must have shape ({self.dim}, k) with k >= 1, got shape {Vm.shape}")
-        out, Vo, _logs, st, maxres, done = self._k_tan(a, float(t), float(dt), int(nsteps), 0, Vm,
-                                                       self._p, self._mode, self.drift_tol,
-                                                       self.input_tol)
+        out, Vo, _R, _div, st, maxres, done = self._k_tan(a, float(t), float(dt), int(nsteps), 0, Vm,
+                                                          self._p, self._mode, self.drift_tol,
+                                                          self.input_tol, 0)
         if st or self._tracking:
             self._check_status(st, maxres, done, float(t), float(dt), a)
         return out, Vo
 
-    def tangent_qr(self, x, t: float, dt: float, nsteps: int, nintervals: int, V):
-        """Benettin's loop in one compiled call (optional fast path for Lyapunov spectra).
+    def tangent_qr(self, x, t: float, dt: float, nsteps: int, nintervals: int, V, *,
+                   physical: bool = False, scheme: str = "rk4"):
+        """Benettin's loop in one compiled call (the optional fast path of :class:`analysis.System`).
 
-        ``nintervals`` times: :meth:`advance_tangent` over ``nsteps`` steps, then the QR
-        factorisation of V (modified Gram-Schmidt; positive diagonal), V <- Q. Returns
-        (x (n,), Q (n, k), logR (nintervals, k)) with logR[i, j] = log R_jj of interval i; equal to
-        the Python loop of advance_tangent and numpy's QR (with signs fixed) to round-off.
+        ``nintervals`` times: :meth:`advance_tangent` over ``nsteps`` steps of ``dt``; with
+        ``physical`` (constrained systems) the orthogonal projection of the columns onto the
+        physical tangent space at the interval's end (:meth:`tangent_basis` B: V <- B B^T V); then
+        the QR factorisation V = Q R (modified Gram-Schmidt, diag R >= 0), V <- Q. Returns
+        (x (n,), Q (n, k), R (nintervals, k, k), div (nintervals,)): the state and frame at the end,
+        each interval's triangle, and :meth:`divergence` at each interval's end (1 / time unit).
+        Equal to the Python loop of advance_tangent, tangent_basis and a QR with diag R >= 0 to
+        round-off (tests/linkage/reduced/test_fast_path.py). ``scheme="dop853"``: the fixed-step
+        8th-order Dormand-Prince step instead of RK4 (the tight accuracy class: a state error of
+        1e-11 per 10 time units at dt ~ 0.05; :mod:`linkage.reduced.dop853_tangent`), a different
+        orbit from :meth:`advance`'s.
         """
         t = checks.step_args(t, dt, nsteps)
         if not (isinstance(nintervals, (int, np.integer)) and nintervals >= 1):
             raise ValueError(f"nintervals must be a positive integer, got {nintervals!r}")
+        if not isinstance(physical, (bool, np.bool_)):
+            raise TypeError(f"physical must be True or False, got {physical!r}")
         checks.step_total(nintervals, nsteps)
         a = self._fast_state(x)
-        Vm = np.ascontiguousarray(V, dtype=np.float64)
+        try:
+            Vm = np.ascontiguousarray(V, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise TypeError(f"V must be a real array of shape ({self.dim}, k), got {V!r}") from None
         if Vm.ndim != 2 or Vm.shape[0] != self.dim or not 1 <= Vm.shape[1] <= self.dim:
             raise ValueError(f"V must have shape ({self.dim}, k) with 1 <= k <= {self.dim}, got "
                              f"shape {Vm.shape}")
-        out, Q, logs, st, maxres, done = self._k_tan(a, float(t), float(dt), int(nsteps),
-                                                     int(nintervals), Vm, self._p, self._mode,
-                                                     self.drift_tol, self.input_tol)
+        if scheme not in ("rk4", "dop853"):
+            raise ValueError(f"scheme must be 'rk4' or 'dop853', got {scheme!r}")
+        kern = self._k_tan if scheme == "rk4" else self._k_tan8
+        out, Q, R, div, st, maxres, done = kern(a, float(t), float(dt), int(nsteps), int(nintervals), Vm,
+                                                self._p, self._mode, self.drift_tol, self.input_tol,
+                                                int(physical))
         if st or self._tracking:
             self._check_status(st, maxres, done, float(t), float(dt), a)
-        return out, Q, logs
+        return out, Q, R, div
 
     def tangent_basis(self, x) -> np.ndarray:
         """(n, p) orthonormal basis of the physical tangent space at x.

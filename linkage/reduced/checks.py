@@ -26,6 +26,26 @@ MAX_STEPS = 2**63 - 1
 W_RANGE = (1e-12, 1e12)
 
 
+def state_array(x: Any, shapes: tuple[tuple[int, ...], ...], name: str = "x",
+                what: str = "") -> np.ndarray:
+    """A float64 copy of the array ``x`` with one of the ``shapes``, all entries finite.
+
+    ``TypeError`` when ``x`` is no real array, ``ValueError`` naming ``name``, the accepted shapes
+    and ``what`` they are (e.g. the state's entries) when its shape is wrong or an entry is not finite.
+    """
+    want = " or ".join(str(s) for s in shapes)
+    try:
+        a = np.array(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a real array of shape {want}, got {x!r}") from None
+    if a.shape not in shapes:
+        raise ValueError(f"{name} must have shape {want}{f' ({what})' if what else ''}, "
+                         f"got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {a!r}")
+    return a
+
+
 def real(name: str, v: Any, *, lo: float | None = None, strict: bool = False, hi: float | None = None,
          hint: str = "") -> float:
     """``v`` as a finite float, >= ``lo`` (> with ``strict``) and <= ``hi`` where given.
@@ -72,7 +92,9 @@ def kinetic_energy(W: Any) -> float:
 
 
 def step_args(t: Any, dt: Any, nsteps: Any) -> float:
-    """Check the time ``t`` (finite), ``dt`` and ``nsteps`` (:func:`analysis.system.check_step`,
+    """The checked arguments of an advance-like call.
+
+    Check the time ``t`` (finite), ``dt`` and ``nsteps`` (:func:`analysis.system.check_step`,
     and at most :data:`MAX_STEPS`) of ``advance``-like calls; returns ``float(t)``.
     """
     if type(t) is not float or t - t != 0.0:  # fast path: a finite float
@@ -84,7 +106,9 @@ def step_args(t: Any, dt: Any, nsteps: Any) -> float:
 
 
 def step_total(nsteps: int, per_step: int = 1, dt: Any = None) -> int:
-    """``nsteps * per_step`` (``per_step``: engine timesteps per step of ``dt``, the twin), refused
+    """The total engine steps of a run, checked.
+
+    ``nsteps * per_step`` (``per_step``: engine timesteps per step of ``dt``, the twin), refused
     above :data:`MAX_STEPS` naming nsteps (and dt).
     """
     total = int(nsteps) * int(per_step)

@@ -134,12 +134,13 @@ def _averaged_jac(x, sn, cs, sO, cO, p, out, J, D, g, H, th, g2, H2):
 
 CIRCUIT = register(SystemDef(
     "circuit", SYSTEM_INFO["circuit"].state, params=("mu", "nu", "gamma", "Omega"),
-    defaults=dict(CIRCUIT_DEFAULTS), kernels=kernels.build("circuit", _circuit, _circuit_jac, carrier=True),
+    defaults=dict(CIRCUIT_DEFAULTS),
+    kernels=kernels.build("circuit", _circuit, _circuit_jac, carrier=True, dim=7),
     default_dt=systems.circuit_dt, initial_state=systems.circuit_state, cls=systems.CircuitSystem))
 AVERAGED = register(SystemDef(
     "circuit-averaged", SYSTEM_INFO["circuit-averaged"].state, params=("mu", "nu", "gamma"),
     defaults={k: CIRCUIT_DEFAULTS[k] for k in ("mu", "nu", "gamma")},
-    kernels=kernels.build("averaged", _averaged, _averaged_jac),
+    kernels=kernels.build("averaged", _averaged, _averaged_jac, dim=7),
     default_dt=systems.averaged_dt, initial_state=systems.circuit_state, cls=systems.CircuitSystem))
 
 

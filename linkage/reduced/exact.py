@@ -78,9 +78,7 @@ def exact_field_jac(x, p, out, J, D, g, H, th, g2, H2):
     Hw = (Hw0, Hw1, Hw2)
     q = w[0] * Hw0 + w[1] * Hw1 + w[2] * Hw2
     lam = (g[0] * m[0] + g[1] * m[1] + g[2] * m[2] + q) / gg
-    for i in range(6):
-        for k in range(6):
-            J[i, k] = 0.0
+    # rows 3..5 are written whole below; rows 0..2 ([0 I 0]) only at their ones: J comes zeroed
     for i in range(3):
         out[i] = w[i]
         out[3 + i] = m[i] - lam * g[i]

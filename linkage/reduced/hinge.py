@@ -66,9 +66,7 @@ def hinge_field_jac(x, sn, cs, p, out, J, D):
     for j in range(3):
         N += w[j] * w[j] * c[j] + m[j] * s[j]
     lam = N / S
-    for i in range(6):
-        for k in range(6):
-            J[i, k] = 0.0
+    # rows 3..5 are written whole below; rows 0..2 ([0 I 0]) only at their ones: J comes zeroed
     for i in range(3):
         out[i] = w[i]
         out[3 + i] = m[i] - lam * s[i]

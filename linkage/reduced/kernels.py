@@ -11,6 +11,7 @@ from typing import Any, NamedTuple
 import numba
 
 from linkage.reduced.dop853 import TABLES, make_dop853
+from linkage.reduced.dop853_tangent import make_dop853_tangent
 from linkage.reduced.layout import BADINPUT, DRIFT, MAXSTEPS, NONFINITE, OFFSURFACE, OK
 from linkage.reduced.projection import FREE, MAXIT, TOL_POS, Constraint
 from linkage.reduced.rk4 import NUMPY, make_loops
@@ -28,11 +29,14 @@ class Kernels(NamedTuple):
 
     - ``trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol)`` -> (X (nsamples, n), status,
       maxres, rows)
-    - ``tangent(x0, t0, dt, nsteps, nint, V0 (n, k), p, mode, tol, itol)`` -> (x, V, logs (nint, k),
-      status, maxres, done): the exact Jacobian of the RK4 step; in MODE_PROJECT followed by the
-      linearised projection (and V0 first mapped by the linearised projection at x0);
-      MODE_PROJECT_STATE projects the state only. nint >= 1: nint intervals of nsteps, each
-      followed by QR (logs).
+    - ``tangent(x0, t0, dt, nsteps, nint, V0 (n, k), p, mode, tol, itol, phys)`` -> (x, V,
+      R (nint, k, k), div (nint,), status, maxres, done): the exact Jacobian of the RK4 step; in
+      MODE_PROJECT followed by the linearised projection (and V0 first mapped by the linearised
+      projection at x0); MODE_PROJECT_STATE projects the state only. nint >= 1: nint intervals of
+      nsteps, each followed (phys = 1: after the orthogonal projection onto the physical tangent
+      space) by QR, V <- Q, with the triangle in R and the divergence at the interval's end in div.
+    - ``tangent8``: the same as ``tangent`` with the fixed-step 8th-order DOP853 step
+      (:mod:`linkage.reduced.dop853_tangent`) instead of RK4
     - ``field_jacobian(t, x, p)`` -> (f (n,), J (n, n))
     - ``dop853(x0, t0, t_out, p, mode, tol, rtol, atol, h0, max_steps, A, B, C, E3, E5)`` -> (X (m, n),
       status, maxres, accepted, rejected, rows)
@@ -48,6 +52,8 @@ class Kernels(NamedTuple):
     project: Any
     constrained: bool
     autonomous: bool
+    dim: int = 6
+    tangent8: Any = None
 
 
 # Cached entry points. numba caches a function by its file, qualname and bytecode, and the closures
@@ -63,8 +69,12 @@ def _trajectory(x0, t0, dt, nsamples, every, p, mode, tol, itol):
     return _IMPL(x0, t0, dt, nsamples, every, p, mode, tol, itol)  # noqa: F821
 
 
-def _tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol):
-    return _IMPL(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol)  # noqa: F821
+def _tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol, phys):
+    return _IMPL(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol, phys)  # noqa: F821
+
+
+def _tangent8(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol, phys):
+    return _IMPL(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol, phys)  # noqa: F821
 
 
 def _field_jacobian(t, x, p):
@@ -107,7 +117,7 @@ def _entry(template, label: str, impl, cache: bool):
 
 
 def build(label: str, field, field_jac, constraint: Constraint = FREE, *, multiplier=None, trig: bool = True,
-          carrier: bool = False, cache: bool = True) -> Kernels:
+          carrier: bool = False, cache: bool = True, dim: int = 6) -> Kernels:
     """The kernels of one system, compiled lazily on first use.
 
     ``label``: a Python identifier unique to the kernel set (it names the compiled code and the
@@ -117,7 +127,8 @@ def build(label: str, field, field_jac, constraint: Constraint = FREE, *, multip
     or ``FREE``; ``multiplier``: the constrained field's Lagrange multiplier (the constraint's
     signature); ``trig``: the field reads sin, cos of the angles; ``carrier``: it reads sin, cos of
     Omega t (not autonomous); ``cache``: keep the compiled code on disk (numba's cache; for a field
-    outside this package the names carry a hash of its module's source).
+    outside this package the names carry a hash of its module's source); ``dim``: the state
+    dimension (6 for the linkage models, 7 for the circuits).
     """
     if not label.isidentifier():
         raise ValueError(f"kernel label must be a Python identifier, got {label!r}")
@@ -126,8 +137,9 @@ def build(label: str, field, field_jac, constraint: Constraint = FREE, *, multip
     _LABELS.add(label)
     if constraint.constrained and multiplier is None:
         raise TypeError(f"{label}: a constrained system needs its multiplier")
-    traj, tan, fj = make_loops(label, field, field_jac, constraint, trig=trig, carrier_on=carrier)
+    traj, tan, fj = make_loops(label, field, field_jac, constraint, trig=trig, carrier_on=carrier, dim=dim)
     dop = make_dop853(label, field, constraint)
+    tan8 = make_dop853_tangent(label, field_jac, constraint, carrier_on=carrier, dim=dim)
     name = label + _source_tag(field, field_jac, *([multiplier] if multiplier is not None else []))
     values = project = None
     if constraint.constrained:
@@ -135,4 +147,5 @@ def build(label: str, field, field_jac, constraint: Constraint = FREE, *, multip
         project = constraint.project
     return Kernels(_entry(_trajectory, name, traj, cache), _entry(_tangent, name, tan, cache),
                    _entry(_field_jacobian, name, fj, cache), _entry(_dop853, name, dop, cache),
-                   values, project, constraint.constrained, not carrier)
+                   values, project, constraint.constrained, not carrier, int(dim),
+                   _entry(_tangent8, name, tan8, cache))

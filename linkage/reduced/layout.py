@@ -46,7 +46,9 @@ OK, NONFINITE, DRIFT, MAXSTEPS, OFFSURFACE, BADINPUT = 0, 1, 2, 3, 4, 5
 
 
 def pack(params: dict[str, Any], law_code: int | None = None) -> np.ndarray:
-    """The parameter vector (NPAR,) of ``params`` (the names of :data:`LAYOUT` it has; others are
+    """The kernels' parameter vector of ``params``.
+
+    The parameter vector (NPAR,) of ``params`` (the names of :data:`LAYOUT` it has; others are
     ignored), the torque law's code in slot ``law``, :data:`SLOT_DEFAULTS` elsewhere, else 0.
     """
     p = np.zeros(NPAR)

@@ -9,7 +9,6 @@ and their derivation are in docs/massive.md; the compiled kernels in
 from __future__ import annotations
 
 import math
-import warnings
 from typing import Any
 
 import numpy as np
@@ -17,17 +16,8 @@ import numpy as np
 from linkage import catalog
 from linkage.reduced import checks
 from linkage.reduced import massive_kernels as MK
-from linkage.reduced.base import ConstraintDriftError, ConstraintDriftWarning
-from linkage.reduced.layout import (
-    BADINPUT,
-    DRIFT,
-    MODE_PROJECT,
-    MODE_PROJECT_STATE,
-    MODE_RAISE,
-    MODE_TRACK,
-    NONFINITE,
-    OFFSURFACE,
-)
+from linkage.reduced.base import ReducedSystem
+from linkage.reduced.layout import MODE_PROJECT, MODE_PROJECT_STATE, MODE_RAISE, MODE_TRACK
 from linkage.reduced.massive_dynamics import (
     NPAR,
     Q_H,
@@ -120,46 +110,20 @@ class MassiveSystem:
         return P["rod_mass"] * (P["R"] ** 2 / 12.0 + P["rod_radius"] ** 2 / 4.0)
 
     # ------------------------------------------------------------------ checks
-
-    def _state(self, x, name: str = "x") -> np.ndarray:
-        try:
-            a = np.array(x, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise TypeError(f"{name} must be a real array of shape (6,), got {x!r}") from None
-        if a.shape != (6,):
-            raise ValueError(f"{name} must have shape (6,) ({', '.join(self.state_names)}), got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"{name} must be finite, got {a!r}")
-        return a
-
-    def _check_status(self, status: int, maxres: float, done: int, t: float, dt: float, x) -> None:
-        if status == BADINPUT:
-            raise ValueError(f"{self.name}: x (and V) must be finite, got x = {x!r}")
-        if status == OFFSURFACE:
-            raise ValueError(
-                f"x is off the constraint of {self.name!r} by residual {maxres:.3g} > input_tol="
-                f"{self.input_tol:g}; start from system.initial_state(seed) or system.project(x)")
-        if status == NONFINITE:
-            raise ValueError(f"{self.name}: the state became non-finite within {done} steps from t = "
-                             f"{t:.6g} (dt = {dt:g}); reduce dt or check the parameters {self.params}")
-        if status == DRIFT and self.project_on:
-            raise ValueError(f"{self.name}: projection onto the constraint failed to converge after "
-                             f"{done} steps (t = {t + done * dt:.6g}); reduce dt")
-        if self._tracking:
-            self.max_residual = max(self.max_residual, maxres)
-            if status == DRIFT or maxres > self.drift_tol:
-                msg = (f"{self.name}: constraint residual max(|F|, |F_dot|) = {maxres:.3g} exceeded "
-                       f"drift_tol={self.drift_tol:g} within {done} steps (t = {t + done * dt:.6g}) with "
-                       f"the projection off; use project=True (default) or a smaller dt")
-                if self.on_drift == "raise":
-                    raise ConstraintDriftError(msg)
-                warnings.warn(msg, ConstraintDriftWarning, stacklevel=3)
+    # The input checks and the kernel-status errors are the shared class's (linkage.reduced.base),
+    # so that every reduced system refuses bad input and reports drift with the same words; they
+    # read dim, state_names, name, params, _mode, project_on, drift_tol, on_drift, input_tol and
+    # max_residual, which this class sets as ReducedSystem does.
+    _state = ReducedSystem._state
+    _check_status = ReducedSystem._check_status
+    _drift = ReducedSystem._drift
 
     # ------------------------------------------------------------------ System interface
 
     def initial_state(self, seed: int | None = None) -> np.ndarray:
-        """A state on F = 0, deterministic in seed (None means 0): the same angles and velocity
-        direction as ``exact``'s ``initial_state(seed)`` (linkage.geometry.surface_point, a random
+        """A state on F = 0, deterministic in seed (None means 0).
+
+        The same angles and velocity direction as ``exact``'s ``initial_state(seed)`` (linkage.geometry.surface_point, a random
         tangent velocity); |theta_dot| = 0.01 with a torque law, and with torque ``none`` scaled so
         that the total kinetic energy (rods included) is ``W``.
         """
@@ -200,8 +164,9 @@ class MassiveSystem:
         return X
 
     def advance_tangent(self, x, t: float, dt: float, nsteps: int, V) -> tuple[np.ndarray, np.ndarray]:
-        """State (6,) and tangent vectors V (6, k) after ``nsteps`` steps (the RK4 step's Jacobian,
-        then the linearised projection unless ``project_tangent=False``).
+        """State (6,) and tangent vectors V (6, k) after ``nsteps`` steps.
+
+        The RK4 step's Jacobian, then the linearised projection unless ``project_tangent=False``.
         """
         t = checks.step_args(t, dt, nsteps)
         a = self._state(x)
@@ -291,7 +256,9 @@ class MassiveSystem:
         return float(MK.massive_constraint_values(a[None, :], self._p)[4][0])
 
     def dynamics(self, x) -> dict[str, Any]:
-        """The terms of the equations at x (6,): ``M`` (3, 3) mass matrix, ``c`` (3,) velocity terms,
+        """The terms of the equations at x (6,).
+
+        ``M`` (3, 3) mass matrix, ``c`` (3,) velocity terms,
         ``Q`` (3,) torques on the disks, ``grad_F`` (3,), ``hess_F`` (3, 3), ``Lambda``,
         ``theta_ddot`` (3,) with M theta_ddot + c = Q - Lambda grad_F, ``E`` total kinetic energy.
         """

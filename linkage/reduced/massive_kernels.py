@@ -198,8 +198,9 @@ def massive_field_jacobian(x, p):
 
 @numba.njit(**_NJ)
 def massive_dynamics(x, p):
-    """The terms of the equations at x (6,): (M (3, 3), c (3,), Q (3,), grad F (3,), Hess F (3, 3),
-    Lambda, theta_ddot (3,), rho''(w, w), kinematic scratch K (NK,)).
+    """The terms of the equations at x (6,).
+
+    (M (3, 3), c (3,), Q (3,), grad F (3,), Hess F (3, 3), Lambda, theta_ddot (3,), rho''(w, w), kinematic scratch K (NK,)).
     """
     K = np.empty(NK)
     g, H, th = np.empty(3), np.empty((3, 3)), np.empty(3)
@@ -215,8 +216,9 @@ def massive_dynamics(x, p):
 
 @numba.njit(**_NJ)
 def massive_constraint_values(X, p):
-    """(F, F_dot, grad F (m, 3), Hess F (m, 3, 3), Lambda, E) at the rows of X (m, 6); E is the total
-    kinetic energy w^T M w / 2 (rods included).
+    """(F, F_dot, grad F (m, 3), Hess F (m, 3, 3), Lambda, E) at the rows of X (m, 6).
+
+    E is the total kinetic energy w^T M w / 2 (rods included).
     """
     m = X.shape[0]
     C, Cd, lam, E = np.empty(m), np.empty(m), np.empty(m), np.empty(m)

@@ -38,9 +38,7 @@ def potential_field_jac(x, sn, cs, p, out, J, D):
     w = x[3:6]
     m = torque(law, p[P_MU], p[P_NU], w[0], w[1], w[2])
     torque_jac(law, p[P_MU], p[P_NU], w, D)
-    for i in range(6):
-        for k in range(6):
-            J[i, k] = 0.0
+    # rows 3..5 are written whole below; rows 0..2 ([0 I 0]) only at their ones: J comes zeroed
     for i in range(3):
         out[i] = w[i]
         out[3 + i] = m[i] + G * s[i]

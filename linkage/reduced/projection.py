@@ -158,6 +158,58 @@ def _project_tangent(x, g, H, V):
         V[5, j] -= b * g[2]
 
 
+@numba.njit(cache=True, error_model=NUMPY)
+def _project_tangent_orth(x, g, H, V):
+    """Orthogonal projection of the columns of V (6, k) onto the physical tangent space at x.
+
+    The space is the complement of a1 = (g, 0) and a2 = (H w, g) (grad C, Hess C at x; w = x[3:6]):
+    V <- V - A (A^T A)^-1 A^T V, what ``tangent_basis`` B gives as B B^T V.
+    """
+    hw0 = H[0, 0] * x[3] + H[0, 1] * x[4] + H[0, 2] * x[5]
+    hw1 = H[1, 0] * x[3] + H[1, 1] * x[4] + H[1, 2] * x[5]
+    hw2 = H[2, 0] * x[3] + H[2, 1] * x[4] + H[2, 2] * x[5]
+    gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2]
+    gh = g[0] * hw0 + g[1] * hw1 + g[2] * hw2
+    a22 = hw0 * hw0 + hw1 * hw1 + hw2 * hw2 + gg
+    det = gg * a22 - gh * gh
+    for j in range(V.shape[1]):
+        b1 = g[0] * V[0, j] + g[1] * V[1, j] + g[2] * V[2, j]
+        b2 = hw0 * V[0, j] + hw1 * V[1, j] + hw2 * V[2, j] + g[0] * V[3, j] + g[1] * V[4, j] \
+            + g[2] * V[5, j]
+        c1 = (a22 * b1 - gh * b2) / det
+        c2 = (gg * b2 - gh * b1) / det
+        V[0, j] -= c1 * g[0] + c2 * hw0
+        V[1, j] -= c1 * g[1] + c2 * hw1
+        V[2, j] -= c1 * g[2] + c2 * hw2
+        V[3, j] -= c2 * g[0]
+        V[4, j] -= c2 * g[1]
+        V[5, j] -= c2 * g[2]
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _orth_hinge(x, p, sn, cs, g, H, th, V):
+    """Orthogonal projection of V onto the physical tangent space of G = 0 at x (sn, cs: scratch)."""
+    _trig(x, sn, cs)
+    for i in range(3):
+        g[i] = -sn[i]
+        for k in range(3):
+            H[i, k] = 0.0
+        H[i, i] = -cs[i]
+    _project_tangent_orth(x, g, H, V)
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _orth_exact(x, p, sn, cs, g, H, th, V):
+    """Orthogonal projection of V onto the physical tangent space of F = 0 at x."""
+    closure_constraint(x, p, g, H, th)
+    _project_tangent_orth(x, g, H, V)
+
+
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
+def _orth_free(x, p, sn, cs, g, H, th, V):
+    pass
+
+
 # after-step treatments: (status, residual); sn, cs hold sin, cos of the new angles
 
 
@@ -272,7 +324,9 @@ def closure_project(x0, p):
 
 
 def schwarz_values(label: str, multiplier):
-    """The compiled values of G at rows X (m, 6), with the system's ``multiplier(x, p)``:
+    """The compiled Schwarz-surface values of rows of states.
+
+    The compiled values of G at rows X (m, 6), with the system's ``multiplier(x, p)``:
     (G, G_dot, grad G (m, 3), Hess G (m, 3, 3), Lambda (m,)).
     """
     @named_jit(label)(inline=False)
@@ -301,7 +355,9 @@ def schwarz_values(label: str, multiplier):
 
 
 def closure_values(label: str, multiplier):
-    """The compiled values of F at rows X (m, 6), with the system's ``multiplier(x, p, g, H, th)``:
+    """The compiled closure values of rows of states.
+
+    The compiled values of F at rows X (m, 6), with the system's ``multiplier(x, p, g, H, th)``:
     (F, F_dot, grad F (m, 3), Hess F (m, 3, 3), Lambda (m,)).
     """
     @named_jit(label)(inline=False)
@@ -330,7 +386,8 @@ class Constraint(NamedTuple):
     (projection or the drift check); ``proj0(x, p, sn, cs, g, H, th)``: projection of a state on
     the surface (fills g = grad C, H = Hess C); ``entry(x, p, mode, tol, itol, sn, cs, g, H, th)``:
     the check of the state handed in; ``tangent(x, g, H, V)``: the linearised projection of the
-    tangent vectors; ``project(x0, p) -> (x, evaluations)``; ``values(label, multiplier)``: the
+    tangent vectors; ``orth(x, p, sn, cs, g, H, th, V)``: the orthogonal projection of V onto the
+    physical tangent space at x (what ``tangent_basis`` B gives as B B^T V); ``project(x0, p) -> (x, evaluations)``; ``values(label, multiplier)``: the
     factory of the compiled constraint values (C, C_dot, grad, Hess, Lambda) of rows of states.
     """
 
@@ -342,13 +399,14 @@ class Constraint(NamedTuple):
     tangent: Any
     project: Any = None
     values: Any = None
+    orth: Any = _orth_free
 
 
 #: The Schwarz surface G = sum cos theta = 0 (the hinge model; sines and cosines carried by the loops).
 SCHWARZ = Constraint("G = sum cos theta", True, _after_hinge, _proj0_hinge, _entry_hinge, _project_tangent,
-                     schwarz_project, schwarz_values)
+                     schwarz_project, schwarz_values, _orth_hinge)
 #: The closure F(theta; r, R) = circumradius - R = 0 (linkage.geometry).
 CLOSURE = Constraint("F(theta; r, R)", True, _after_exact, _proj0_exact, _entry_exact, _project_tangent,
-                     closure_project, closure_values)
+                     closure_project, closure_values, _orth_exact)
 #: No constraint.
 FREE = Constraint("none", False, _after_free, _proj0_free, _entry_free, _tangent_free)

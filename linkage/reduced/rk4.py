@@ -82,7 +82,7 @@ def _finite(x):
     return True
 
 
-@numba.njit(cache=True, error_model=NUMPY)
+@numba.njit(cache=True, inline=INLINE, error_model=NUMPY)
 def _jv(J, V, K):
     """K = J V for the fields of this package: rows 0..2 of J are [0 I 0] (theta_dot = w or u)."""
     n = V.shape[0]
@@ -100,13 +100,17 @@ def _jv(J, V, K):
 
 
 @numba.njit(cache=True, error_model=NUMPY)
-def _mgs(V, logr):
-    """V (n, k) -> Q in place by modified Gram-Schmidt (twice, for orthogonality to round-off);
-    logr[j] = log R_jj (R_jj > 0; -inf for a column the map annihilated).
+def _mgs(V, R):
+    """V (n, k) -> Q in place by modified Gram-Schmidt (twice, for orthogonality to round-off).
+
+    R (k, k) receives the triangle with V_old = Q R (R_jj >= 0; R_jj = 0 and a zero column for a
+    direction the map annihilated).
     """
     n, k = V.shape
     for j in range(k):
-        rjj = 0.0
+        for i in range(k):
+            R[i, j] = 0.0
+        scale = 1.0
         for _rep in range(2):
             for i in range(j):
                 r = 0.0
@@ -114,16 +118,46 @@ def _mgs(V, logr):
                     r += V[a, i] * V[a, j]
                 for a in range(n):
                     V[a, j] -= r * V[a, i]
+                R[i, j] += scale * r
             nrm = 0.0
             for a in range(n):
                 nrm += V[a, j] * V[a, j]
             nrm = math.sqrt(nrm)
-            if _rep == 0:
-                rjj = nrm
+            scale *= nrm
             if nrm > 0.0:
                 for a in range(n):
                     V[a, j] /= nrm
-        logr[j] = math.log(rjj) if rjj > 0.0 else -math.inf
+        R[j, j] = scale
+        if scale == 0.0:
+            _complete(V, j)
+
+
+@numba.njit(cache=True, error_model=NUMPY)
+def _complete(V, j):
+    """Column j of V (n, k), annihilated by the map, <- a unit vector orthogonal to columns 0..j-1.
+
+    Keeps Q orthonormal (a full frame, as a Householder QR gives) where R_jj = 0.
+    """
+    n = V.shape[0]
+    for e in range(n):
+        for a in range(n):
+            V[a, j] = 1.0 if a == e else 0.0
+        for _rep in range(2):
+            for i in range(j):
+                r = V[e, i] if _rep == 0 else 0.0
+                if _rep == 1:
+                    for a in range(n):
+                        r += V[a, i] * V[a, j]
+                for a in range(n):
+                    V[a, j] -= r * V[a, i]
+        nrm = 0.0
+        for a in range(n):
+            nrm += V[a, j] * V[a, j]
+        if nrm > 0.25:
+            nrm = math.sqrt(nrm)
+            for a in range(n):
+                V[a, j] /= nrm
+            return
 
 
 # ---------------------------------------------------------------- the specialised loops
@@ -145,19 +179,35 @@ def named_jit(label: str):
     return jit
 
 
-def make_loops(label, field, field_jac, constraint, *, trig, carrier_on):
+def make_loops(label, field, field_jac, constraint, *, trig, carrier_on, dim=6):
     """Compiled RK4 loops of one system: (trajectory, advance_tangent, field_jacobian).
 
     ``field``, ``field_jac``: the system's field in the signature above; ``constraint``: its
     :class:`linkage.reduced.projection.Constraint` (``FREE`` without one); ``trig``: the field reads
     sin, cos of the angles (sn, cs), carried through the stages; ``carrier_on``: it reads sin, cos
-    of Omega t (the circuit (27)). ``advance`` is a trajectory of one sample.
+    of Omega t (the circuit (27)); ``dim``: the state dimension, a compile-time constant of the
+    tangent loops (the arrays handed in are checked to have it). ``advance`` is a trajectory of one sample.
     """
     after, proj0, entry, project_tangent = (constraint.after, constraint.proj0, constraint.entry,
                                             constraint.tangent)
+    orth_project = constraint.orth
     projecting = constraint.constrained
     circuit = carrier_on
     jit = named_jit(label)
+
+    @jit(inline=True)
+    def jv(J, V, K):
+        """K = J V with rows 0..2 of J [0 I 0], for the system's state dimension ``dim`` (a constant)."""
+        k = V.shape[1]
+        for j in range(k):
+            K[0, j] = V[3, j]
+            K[1, j] = V[4, j]
+            K[2, j] = V[5, j]
+            for i in range(3, dim):
+                a = 0.0
+                for m in range(dim):
+                    a += J[i, m] * V[m, j]
+                K[i, j] = a
 
     @jit(inline=True)
     def carrier(t, dt, p):
@@ -245,13 +295,13 @@ def make_loops(label, field, field_jac, constraint, *, trig, carrier_on):
     def tangent_step(t, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs, d, D, g, H, th, g2,
                      H2):
         """One RK4 step of the state and of the variational equations (the step's exact Jacobian)."""
-        n = x.shape[0]
+        n = dim
         k = V.shape[1]
         if trig:
             _trig(x, sb, cb)
         sO0, cO0, sO1, cO1, sO2, cO2 = carrier(t, dt, p)
         field_jac(x, sb, cb, sO0, cO0, p, f, J, D, g, H, th, g2, H2)
-        _jv(J, V, KV)
+        jv(J, V, KV)
         for i in range(n):
             acc[i] = f[i]
             for j in range(k):
@@ -270,7 +320,7 @@ def make_loops(label, field, field_jac, constraint, *, trig, carrier_on):
             sO = sO2 if st == 3 else sO1
             cO = cO2 if st == 3 else cO1
             field_jac(xs, sn, cs, sO, cO, p, f, J, D, g, H, th, g2, H2)
-            _jv(J, Vs, KV)
+            jv(J, Vs, KV)
             for i in range(n):
                 acc[i] += w * f[i]
                 for j in range(k):
@@ -288,16 +338,21 @@ def make_loops(label, field, field_jac, constraint, *, trig, carrier_on):
         _wrap(x)
 
     @jit(inline=False)
-    def advance_tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol):
-        """Nint = 0: nsteps steps of state and tangent vectors. nint >= 1: nint intervals of nsteps
-        steps, each followed by the QR factorisation of V (modified Gram-Schmidt, positive diagonal):
-        V is replaced by Q and log R_jj is stored in logs[interval, j] (Benettin's method).
+    def advance_tangent(x0, t0, dt, nsteps, nint, V0, p, mode, tol, itol, phys):
+        """The RK4 loop with tangent vectors, and QR after every interval.
+
+        Nint = 0: nsteps steps of state and tangent vectors. nint >= 1: nint intervals of nsteps
+        steps, each followed (phys = 1, constrained systems: after the orthogonal projection of V onto
+        the physical tangent space at the interval's end) by the QR factorisation of V (modified
+        Gram-Schmidt, positive diagonal): V is replaced by Q, R is stored in R[interval] and the
+        divergence (trace of the field's Jacobian) at the interval's end in div[interval].
         """
-        n = x0.shape[0]
+        n = dim
         k = V0.shape[1]
         x = x0.copy()
         V = V0.copy()
-        logs = np.zeros((nint, k))
+        Rs = np.zeros((nint, k, k))
+        div = np.zeros(nint)
         f, acc, xs = np.empty(n), np.empty(n), np.empty(n)
         KV, accV, Vs = np.empty((n, k)), np.empty((n, k)), np.empty((n, k))
         J = np.zeros((n, n))
@@ -305,16 +360,22 @@ def make_loops(label, field, field_jac, constraint, *, trig, carrier_on):
         D, g, H, th, g2, H2 = (np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
                                np.empty(3), np.empty((3, 3)))
         if not (_finite(x) and _finite(V.ravel())):
-            return x, V, logs, BADINPUT, 0.0, 0
+            return x, V, Rs, div, BADINPUT, 0.0, 0
         st, maxres = entry(x, p, mode, tol, itol, sn, cs, g, H, th)
         if st != OK:
-            return x, V, logs, st, maxres, 0
+            return x, V, Rs, div, st, maxres, 0
         project = mode == MODE_PROJECT and projecting
         if project:
             proj0(x, p, sn, cs, g, H, th)  # on the surface now: only fills grad C, Hess C
             project_tangent(x, g, H, V)
+        orth = phys != 0 and projecting
         done = 0
         for m in range(max(nint, 1)):
+            if project and m > 0:
+                # as a new call would: the linearised projection of the frame Q at the interval's
+                # start (it keeps the full-space adjoint normal to the annihilated directions)
+                proj0(x, p, sn, cs, g, H, th)
+                project_tangent(x, g, H, V)
             for _s in range(nsteps):
                 tangent_step(t0 + done * dt, x, V, dt, p, f, acc, xs, KV, accV, Vs, J, sb, cb, sn, cs,
                              d, D, g, H, th, g2, H2)
@@ -322,14 +383,27 @@ def make_loops(label, field, field_jac, constraint, *, trig, carrier_on):
                 st, res = after(x, p, mode, tol, sn, cs, g, H, th)
                 maxres = max(maxres, res)
                 if st != OK:
-                    return x, V, logs, st, maxres, done
+                    return x, V, Rs, div, st, maxres, done
                 if project:
                     project_tangent(x, g, H, V)
             if nint > 0:
-                _mgs(V, logs[m])
+                if orth:
+                    orth_project(x, p, sn, cs, g, H, th, V)
+                _mgs(V, Rs[m])
+                _trig(x, sb, cb)
+                t1 = t0 + done * dt
+                sO, cO = 0.0, 0.0
+                if circuit:
+                    sO = math.sin(p[P_OMEGA] * t1)
+                    cO = math.cos(p[P_OMEGA] * t1)
+                field_jac(x, sb, cb, sO, cO, p, f, J, D, g, H, th, g2, H2)
+                tr = 0.0
+                for i in range(n):
+                    tr += J[i, i]
+                div[m] = tr
         if not (_finite(x) and _finite(V.ravel())):
-            return x, V, logs, NONFINITE, maxres, done
-        return x, V, logs, OK, maxres, done
+            return x, V, Rs, div, NONFINITE, maxres, done
+        return x, V, Rs, div, OK, maxres, done
 
     @jit(inline=False)
     def field_jacobian(t, x, p):

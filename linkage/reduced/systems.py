@@ -54,7 +54,9 @@ def _speed(params: dict) -> float:
 
 
 def on_schwarz(s: ReducedSystem, rng: np.random.Generator) -> np.ndarray:
-    """Angles on the Schwarz surface (linkage.geometry.schwarz_point), a random velocity tangent to it
+    """A state on the Schwarz surface.
+
+    Angles on the Schwarz surface (linkage.geometry.schwarz_point), a random velocity tangent to it
     with |theta_dot| = sqrt(2 W) (conservative) or 0.01 ("small initial velocity", W = 5e-5).
     """
     th = schwarz_point(rng)

@@ -86,6 +86,13 @@ class Resolution:
     twin_angle_interval: float | None = None
     floquet_mu: tuple[float, ...] = mu_grid(0.02, 0.8, 0.01)
     video_start: float | None = None
+    #: The electronic twin (ngspice, ~4 ms of CPU per tau): the orbit of Figs. 18, 19, 22 (d) (tau;
+    #: Fig. 17 shows its first 50 tau), and the Monte Carlo: circuits per configuration of
+    #: linkage.electronic.montecarlo.STUDY (0: the (26) mapping only) and tau per circuit.
+    spice_T: float = 1000.0
+    spice_mc_n: int = 6
+    spice_mc_configs: tuple[str, ...] = ("rc1", "rc5_trim")
+    spice_mc_T: float = 150.0
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready copy (tuples become lists)."""
@@ -103,7 +110,7 @@ QUICK = Resolution(
     lyap_T=1000.0, lyap_transient=300.0, ortho_time=1.0,
     angle_T=4000.0, angle_transient=300.0, stated_lyap_T=2000.0,
     twin_orbit_T=400.0, twin_energy_mu=(0.06, 0.39), twin_energy_T=150.0,
-    twin_energy_transient=150.0, twin_lyap_T=60.0, twin_angle_T=50.0, twin_angle_interval=0.2,
+    twin_energy_transient=150.0, twin_lyap_T=200.0, twin_angle_T=50.0, twin_angle_interval=0.2,
     video_seconds=8.0, video_fps=20.0, video_size=(640, 480), compare_quick=True,
     compare_parts=("trajectory", "convergence"),
 )
@@ -121,6 +128,8 @@ FULL = Resolution(
     twin_orbit_T=2000.0, twin_energy_mu=mu_grid(0.02, 0.58, 0.08), twin_energy_T=2000.0,
     twin_energy_transient=300.0, twin_lyap_T=1000.0, twin_angle_T=300.0,
     video_seconds=20.0, video_fps=30.0, video_size=(640, 480), compare_quick=False,
+    spice_T=5000.0, spice_mc_n=40, spice_mc_T=300.0,
+    spice_mc_configs=("rc1", "rc5", "rc1_temp1", "temp", "diodes", "rc5_trim", "all_trim"),
 )
 
 #: For the tests: everything a few time units long, grids of two points.
@@ -136,6 +145,7 @@ TINY = Resolution(
     twin_lyap_T=2.0, twin_angle_T=0.0,
     video_seconds=0.4, video_fps=10.0, video_size=(160, 120), compare_quick=True,
     compare_parts=("trajectory",), blocks=2, dpi=40, floquet_mu=(0.3, 0.6), video_start=2.0,
+    spice_T=60.0, spice_mc_n=0,
 )
 
 RESOLUTIONS = {r.name: r for r in (QUICK, FULL, TINY)}

@@ -260,13 +260,16 @@ def waveform_figure(panels: list[tuple[str, np.ndarray, np.ndarray]], out_dir, s
     return save(fig, out_dir, stem)
 
 
-def bars_figure(groups: list[tuple[str, list[float], list[float], list[float]]], out_dir, stem: str,
-                title: str) -> str:
-    """Measured (with error bars) against stated values: groups ``(label, stated, measured, err)``."""
+def bars_figure(groups: list[tuple], out_dir, stem: str, title: str) -> str:
+    """Measured (with error bars) against stated values: groups ``(label, stated, measured, err)``.
+
+    A group may carry a fifth number, the finite-T bias b of its zero exponents: drawn as ±b
+    markers beside the stated zeros (Λ2 = +b, Λ3 = −b, the linear shear of a conservative flow).
+    """
     pyplot = plt()
     n = len(groups)
     fig, axes = pyplot.subplots(1, n, figsize=(3.3 * n, 3.2), squeeze=False)
-    for k, (label, stated, meas, err) in enumerate(groups):
+    for k, (label, stated, meas, err, *extra) in enumerate(groups):
         ax = axes[0, k]
         idx = np.arange(1, len(meas) + 1)
         ax.bar(idx - 0.18, stated, width=0.36, color="#bbbbbb", label="paper")
@@ -276,7 +279,22 @@ def bars_figure(groups: list[tuple[str, list[float], list[float], list[float]]],
         ax.set_xticks(idx, [rf"$\Lambda_{i}$" for i in idx])
         ax.set_ylabel(LABEL["lyap"] if k == 0 else "")
         ax.set_title(label)
-        ax.legend(frameon=False)
+        if extra and extra[0] is not None and np.isfinite(extra[0]) and len(meas) >= 3:
+            # an inset at the scale of the zero exponents: measured, and 0 shifted by the bias
+            b = float(extra[0])
+            ins = ax.inset_axes([0.62, 0.5, 0.35, 0.36])
+            ins.errorbar([2, 3], meas[1:3], yerr=err[1:3], ls="none", marker="o", ms=3,
+                         color=COLORS[k % len(COLORS)], capsize=2)
+            ins.plot([2, 3], [b, -b], ls="none", marker="_", ms=12, mew=1.5, color="black")
+            ins.axhline(0, color="black", lw=0.5)
+            ins.set_xlim(1.5, 3.5)
+            ins.set_xticks([2, 3], [r"$\Lambda_2$", r"$\Lambda_3$"], fontsize=7)
+            ins.tick_params(labelsize=6)
+            ax.plot([], [], ls="none", marker="_", ms=10, mew=1.5, color="black",
+                    label=r"inset: $0 \pm \ln(1+T/t_0)/T$")
+            ax.legend(frameon=False, loc="lower left", fontsize=7)
+        else:
+            ax.legend(frameon=False)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return save(fig, out_dir, stem)

@@ -47,10 +47,12 @@ class Context:
 
     @property
     def fig_dir(self) -> Path:
+        """The folder of the figures: ``figures/`` in ``out``."""
         return self.out / "figures"
 
     @property
     def data_dir(self) -> Path:
+        """The folder of the data: ``data/`` in ``out``."""
         return self.out / "data"
 
     def fig(self, name: str) -> str:
@@ -137,7 +139,10 @@ def orbit(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: fl
 
 def lyapunov(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: float,
              transient: float, ortho_time: float, dt: float | None = None, seed: int = 0) -> dict:
-    """The physical Lyapunov spectrum: ``exponents``, ``stderr`` (k,), ``T``, ``dt``, ``ortho_every``."""
+    """The physical Lyapunov spectrum: ``exponents``, ``stderr`` (k,), ``T``, ``dt``, ``ortho_every``.
+
+    Also ``tangent_transient``: analysis' default, min(0.05 T, 100), the time before averaging.
+    """
     spec = {"kind": "lyapunov", "system": system, "params": params, "T": T, "transient": transient,
             "ortho_time": ortho_time, "dt": dt, "seed": seed}
 
@@ -154,6 +159,7 @@ def lyapunov(ctx: Context, task: str, system: str, params: dict[str, Any], *, T:
             _interrupted(task)
         return {"exponents": np.asarray(r.exponents), "stderr": np.asarray(r.stderr), "T": r.T,
                 "dt": h, "ortho_every": k, "sum": float(np.sum(r.exponents)),
+                "tangent_transient": float(r.tangent_transient),
                 "mean_divergence": r.mean_divergence, "wall_s": r.wall_s}
 
     return _timed(ctx, task, spec, fn)

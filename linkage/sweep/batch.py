@@ -164,9 +164,10 @@ def run_batch(spec_dict: dict[str, Any], points: list[tuple[dict[str, float], in
 
 
 def bench_batch(ntwins: int = 8, T: float = 50.0, nthread: int = 0, repeats: int = 2) -> dict[str, Any]:
-    """Time ``ntwins`` twin energy points one by one (the twin's own System path, one at a time)
-    and batched on ``nthread`` threads (0: all cores), alternating, best of ``repeats``; check
-    that the two give the same numbers.
+    """Time ``ntwins`` twin energy points one by one and batched; check they give the same numbers.
+
+    One by one: the twin's own System path, one at a time; batched: on ``nthread`` threads (0: all
+    cores); alternating, best of ``repeats``.
 
     Returns ``twins``, ``T``, ``steps`` (engine steps per twin), ``one_by_one_s``, ``batch_s``
     (wall), ``speedup``, ``one_by_one_cpu_s``, ``batch_cpu_s`` (CPU time of this process: equal

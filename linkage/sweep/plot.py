@@ -39,9 +39,11 @@ def _curves(ds: Any) -> tuple[list[tuple[str, Any, str, dict[str, Any]]], str]:
 
 
 def plot_result(ds: Any, path: str | os.PathLike, *, title: str | None = None) -> Path:
-    """Draw the sweep result ``ds`` (from :func:`linkage.sweep.store.assemble` / ``load_result``)
-    to the image ``path``: each variable versus the first swept parameter with its ``*_err`` bars;
-    for a two-parameter sweep one colour per value of the second. Returns the path.
+    """Draw the sweep result ``ds`` to the image ``path``; returns the path.
+
+    ``ds`` comes from :func:`linkage.sweep.store.assemble` / ``load_result``. Each variable versus
+    the first swept parameter with its ``*_err`` bars; for a two-parameter sweep one colour per
+    value of the second.
     """
     import matplotlib
 

@@ -43,8 +43,10 @@ class SweepOutcome:
 
 
 def local_cluster(workers: int | None = None):
-    """A ``distributed.LocalCluster`` of ``workers`` processes (default: this machine's cores),
-    one thread each, HTTP/dashboard on a free port, quiet logs (failures are reported by :func:`run_sweep`).
+    """A ``distributed.LocalCluster`` of ``workers`` processes (default: this machine's cores).
+
+    One thread each, HTTP/dashboard on a free port, quiet logs (failures are reported by
+    :func:`run_sweep`).
     """
     from distributed import LocalCluster
 
@@ -57,8 +59,10 @@ def local_cluster(workers: int | None = None):
 
 @contextlib.contextmanager
 def connect(scheduler: str | None = None, workers: int | None = None) -> Iterator[Any]:
-    """A Dask ``Client``: of the cluster at ``scheduler`` (``tcp://HOST:8786``) if given, else of
-    a new :func:`local_cluster` with ``workers`` processes, closed on exit.
+    """A Dask ``Client``, closed on exit.
+
+    Of the cluster at ``scheduler`` (``tcp://HOST:8786``) if given, else of a new
+    :func:`local_cluster` with ``workers`` processes.
     """
     from distributed import Client
 
@@ -160,8 +164,9 @@ def _run_points(client: Any, spec: SweepSpec, todo: list[Point], store: PointSto
                 records: dict[str, Any], computed: list[str], failed: dict[str, str],
                 bar: Any, report: Callable[[str], None], batch: int | None = None,
                 threads: int = 0) -> None:
-    """Submit ``todo`` (one task per point, or per ``batch`` points), persist each result as it
-    completes, record and report each failure.
+    """Submit ``todo`` (one task per point, or per ``batch`` points) and collect the results.
+
+    Each result is persisted as it completes; each failure is recorded and reported.
     """
     from distributed import as_completed
 

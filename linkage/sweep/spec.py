@@ -21,11 +21,13 @@ SWEEPABLE = COMMON
 # Run settings every quantity takes, with their defaults (time in the systems' time units).
 # dt = None: the system's own ``default_dt`` (0.01 for a system without one).
 COMMON_SETTINGS: dict[str, Any] = {"dt": None, "T": 2000.0, "transient": 500.0, "blocks": 10}
-# Settings of each quantity on top of the common ones.
+# Settings of each quantity on top of the common ones. ortho_every = None: the system's QR interval
+# in time, max(10, round(ortho_time / dt)) steps (the twin: ortho_time = 0.1; others 10 steps), as
+# ``linkage lyapunov`` resolves it (linkage.sweep.tasks.resolved_settings).
 QUANTITY_SETTINGS: dict[str, dict[str, Any]] = {
     "energy": {"every": 10},
-    "lyapunov": {"ortho_every": 10},
-    "angles": {"ortho_every": 10, "bins": 45},
+    "lyapunov": {"ortho_every": None},
+    "angles": {"ortho_every": None, "bins": 45},
 }
 _INT_SETTINGS = ("blocks", "every", "ortho_every", "bins")
 
@@ -199,8 +201,10 @@ class SweepSpec:
                    factory=d.get("factory", "linkage.registry:make_system"))
 
     def identity(self) -> dict[str, Any]:
-        """Everything that decides a point's result except the grid: two sweeps with the same
-        identity give the same result at a point they share, so their points can be reused.
+        """Everything that decides a point's result except the grid.
+
+        Two sweeps with the same identity give the same result at a point they share, so their
+        points can be reused.
         """
         d = self.to_dict()
         d.pop("values")

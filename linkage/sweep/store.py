@@ -303,6 +303,7 @@ def assemble(spec: SweepSpec, records: dict[str, dict[str, Any]],
     seeds = np.zeros(shape, dtype=np.int32)
     vers: list[dict[str, str]] = []
     dts: set[float] = set()
+    orthos: set[int] = set()
     for p in points:
         seeds[p.index] = p.seed
         rec = records.get(p.key)
@@ -322,6 +323,8 @@ def assemble(spec: SweepSpec, records: dict[str, dict[str, Any]],
         ok[p.index] = 1
         if rec.get("meta", {}).get("dt") is not None:
             dts.add(float(rec["meta"]["dt"]))
+        if rec.get("meta", {}).get("ortho_every") is not None:  # the resolved QR interval (steps)
+            orthos.add(int(rec["meta"]["ortho_every"]))
         v = rec.get("meta", {}).get("versions", {})
         if v not in vers:
             vers.append(v)
@@ -353,6 +356,8 @@ def assemble(spec: SweepSpec, records: dict[str, dict[str, Any]],
     attrs.update({f"setting_{k}": _attr(v) for k, v in sorted(spec.settings.items())})
     if dts:
         attrs["dt_used"] = min(dts) if len(dts) == 1 else json.dumps(sorted(dts))
+    if orthos:
+        attrs["ortho_every_used"] = min(orthos) if len(orthos) == 1 else json.dumps(sorted(orthos))
     if len(vers) == 1:
         attrs.update({f"version_{k}": v for k, v in sorted(vers[0].items())})
     elif vers:
@@ -366,8 +371,9 @@ def assemble(spec: SweepSpec, records: dict[str, dict[str, Any]],
 
 
 def check_result_path(out: str | os.PathLike) -> Path:
-    """``out`` as a Path if it names a netCDF file (``.nc``) in an existing, writable folder; else
-    ValueError naming ``--out`` (:func:`linkage.outputs.check_output_file`).
+    """``out`` as a Path if it names a netCDF file (``.nc``) in an existing, writable folder.
+
+    Else ValueError naming ``--out`` (:func:`linkage.outputs.check_output_file`).
     """
     from linkage.outputs import check_output_file
 
@@ -389,8 +395,9 @@ def netcdf_engine() -> str:
 
 
 def write_dataset(ds: Any, out: str | os.PathLike, engine: str | None = None) -> Path:
-    """Write ``ds`` to the netCDF file ``out`` atomically (``engine``: default
-    :func:`netcdf_engine`); returns the path.
+    """Write ``ds`` to the netCDF file ``out`` atomically; returns the path.
+
+    ``engine``: default :func:`netcdf_engine`.
     """
     path = check_result_path(out)
     engine = engine or netcdf_engine()

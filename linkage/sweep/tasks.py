@@ -88,8 +88,10 @@ def lyapunov(system: Any, settings: dict[str, Any], seed: int) -> dict[str, Any]
 
 
 def angles(system: Any, settings: dict[str, Any], seed: int) -> dict[str, Any]:
-    """Angle criterion of hyperbolicity (Figs. 5, 9, 14): statistics of the angles ``phi`` between
-    the unstable direction and the stable+neutral subspace, ``phi`` near 0 meaning tangencies.
+    """Angle criterion of hyperbolicity (Figs. 5, 9, 14): statistics of the angles ``phi``.
+
+    ``phi`` is the angle between the unstable direction and the stable+neutral subspace, ``phi``
+    near 0 meaning tangencies.
 
     :func:`analysis.angles.hyperbolicity_angles` over ``T`` with one angle every ``ortho_every``
     steps. Returns ``phi_min``, ``phi_q01`` (1 % quantile) and ``phi_mean`` (radians; the last
@@ -164,9 +166,16 @@ def point_steps(quantity: str, settings: dict[str, Any], system: Any = None) -> 
 
 
 def check_point_settings(quantity: str, settings: dict[str, Any], system: Any = None) -> None:
-    """Raise ``ValueError`` (naming the option) unless a point with ``settings`` (dt resolved) can run:
-    enough samples or intervals for the ``blocks`` error bars, and at most :data:`MAX_POINT_STEPS`.
+    """Raise ``ValueError`` (naming the option) unless a point with ``settings`` can run.
+
+    ``settings`` has dt resolved. A point can run with enough samples or intervals for the
+    ``blocks`` error bars, and at most :data:`MAX_POINT_STEPS` steps; the quantities lyapunov and
+    angles need a system with a tangent map (not the electronic twin: ``has_tangent`` False).
     """
+    if quantity != "energy" and getattr(system, "has_tangent", True) is False:
+        raise ValueError(f"--quantity {quantity} needs the tangent map, which {getattr(system, 'name', 'this system')} "
+                         "does not have (ngspice gives no derivatives); sweep --quantity energy, or take its "
+                         "largest exponent from nearby runs (linkage lyapunov)")
     dt, T, nb = float(settings["dt"]), float(settings["T"]), int(settings["blocks"])
     if quantity == "energy":
         tau = dt * settings["every"]
@@ -190,8 +199,10 @@ def check_point_settings(quantity: str, settings: dict[str, Any], system: Any = 
 
 
 def corner_points(spec: SweepSpec) -> list[dict[str, float]]:
-    """The grid's corners: every combination of the smallest and largest value of each swept
-    parameter (one to four points), where a step that the parameters set is smallest or largest.
+    """The grid's corners: every combination of the extreme values of the swept parameters.
+
+    The smallest and largest value of each swept parameter (one to four points), where a step that
+    the parameters set is smallest or largest.
     """
     ends = [sorted({vs[0], vs[-1]}) for vs in spec.values]
     return [dict(zip(spec.params, combo)) for combo in itertools.product(*ends)]
@@ -216,8 +227,9 @@ def run_point(spec_dict: dict[str, Any], params: dict[str, float], seed: int) ->
 
 
 def quiet_engine() -> None:
-    """If MuJoCo is loaded, keep its warnings out of ``MUJOCO_LOG.TXT`` and the worker's console
-    (the twin checks the engine's warning counters and raises a clear error itself).
+    """If MuJoCo is loaded, keep its warnings out of ``MUJOCO_LOG.TXT`` and the worker's console.
+
+    The twin checks the engine's warning counters and raises a clear error itself.
     """
     if "mujoco" in sys.modules:
         from linkage.twin.mjlog import capture_mujoco_warnings
@@ -231,11 +243,26 @@ def build_system(spec: SweepSpec, params: dict[str, float]) -> Any:
 
 
 def resolved_settings(spec: SweepSpec, system: Any) -> dict[str, Any]:
-    """The spec's settings with ``dt = None`` replaced by the system's ``default_dt``."""
+    """The spec's settings with ``dt = None`` and ``ortho_every = None`` resolved for ``system``.
+
+    ``dt = None`` is replaced by the system's ``default_dt`` and ``ortho_every = None`` by
+    :func:`default_ortho_every` (the system's QR interval in time).
+    """
     settings = dict(spec.settings)
     if settings["dt"] is None:
         settings["dt"] = float(getattr(system, "default_dt", DEFAULT_DT))
+    if "ortho_every" in settings and settings["ortho_every"] is None:
+        settings["ortho_every"] = default_ortho_every(system, settings["dt"])
     return settings
+
+
+def default_ortho_every(system: Any, dt: float) -> int:
+    """Default steps of ``dt`` between QR re-orthonormalisations, as ``linkage lyapunov`` chooses.
+
+    10, or more where the system sets a shortest QR interval in time (``ortho_time``; the twin's
+    0.1 = 100 engine steps).
+    """
+    return max(10, round(float(getattr(system, "ortho_time", 0.0)) / float(dt)))
 
 
 def make_record(params: dict[str, float], seed: int, out: dict[str, Any], settings: dict[str, Any],
@@ -246,6 +273,7 @@ def make_record(params: dict[str, float], seed: int, out: dict[str, Any], settin
         "seed": int(seed),
         "data": {k: {"dims": list(d), "values": _encode(v)} for k, (d, v) in out["data"].items()},
         "coords": {k: {"dims": list(d), "values": _encode(v)} for k, (d, v) in out["coords"].items()},
-        "meta": {"wall_s": wall_s, "dt": settings["dt"], "versions": versions(),
+        "meta": {"wall_s": wall_s, "dt": settings["dt"], "ortho_every": settings.get("ortho_every"),
+                 "versions": versions(),
                  "host": platform.node(), **meta},
     }

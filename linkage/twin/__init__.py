@@ -4,14 +4,18 @@ from __future__ import annotations
 
 from typing import Any
 
+from linkage.catalog import PARAMETERS
 from linkage.twin.builder import MODEL_XML, SCENE_XML, TwinParams, build_model, build_spec, to_xml
 from linkage.twin.closure import ClosureModes, closure_modes, steady_residual, stretched_lift
+from linkage.twin.imperfections import Imperfections, TableTop
 from linkage.twin.system import TwinFullSystem, TwinInstabilityError, TwinSystem
 
 __all__ = [
     "MODEL_XML",
     "SCENE_XML",
     "ClosureModes",
+    "Imperfections",
+    "TableTop",
     "TwinFullSystem",
     "TwinInstabilityError",
     "TwinParams",
@@ -30,11 +34,16 @@ _PARAM_KEYS = {
     "torque": "torque", "mu": "mu", "nu": "nu", "r": "r", "R": "R", "rod_mass": "rod_mass",
     "dt": "timestep", "integrator": "integrator", "solref": "solref", "solimp": "solimp",
     "disk_inertia": "disk_inertia", "rod_radius": "rod_radius", "tolerance": "tolerance",
-    "iterations": "iterations", "regularizer": "regularizer",
+    "iterations": "iterations", "regularizer": "regularizer", "imperfections": "imperfections",
 }
 #: System options (not model parameters).
 _OPTIONS = ("W", "full_state", "input_tol", "rate_tol", "fd_scheme", "fd_eps", "threads", "gap_tol",
             "cache_size", "ledger_size")
+#: The System's surface tolerances (input_tol, rate_tol, gap_tol) for a geometrically imperfect
+#: twin: its disk coordinates are converted with the ideal mechanism's formulas, which then miss
+#: its closure surface by up to the geometry's displacement s (relative to R); each tolerance is
+#: widened to its default plus ``GEOMETRIC_SLACK`` s (rate_tol: per unit speed of the disks).
+GEOMETRIC_SLACK = 20.0
 
 
 def make_twin(**params: Any) -> TwinSystem | TwinFullSystem:
@@ -52,8 +61,12 @@ def make_twin(**params: Any) -> TwinSystem | TwinFullSystem:
     or ``"central"``, the 12-D twin's default), ``fd_eps`` (their increment; default 1e-6 forward, 1e-5 central),
     ``threads`` (rollout threads of the tangent map; default ``$LINKAGE_TWIN_THREADS``, else 1
     inside a Dask worker, else min(2, cores)), ``gap_tol`` (largest closure residual / R accepted,
-    default 1e-4), ``cache_size``, ``ledger_size``. Keywords given as ``None`` are ignored; unknown ones
-    raise ``TypeError`` naming them. See docs/twin.md.
+    default 1e-4), ``cache_size``, ``ledger_size``; ``imperfections`` (an
+    :class:`~linkage.twin.imperfections.Imperfections` or a dict of its fields: per-disk
+    manufacturing tolerances and bearing friction, docs/robustness.md; with geometric ones the
+    surface tolerances widen by :data:`GEOMETRIC_SLACK` times their displacement). The common
+    physical keywords are checked by ``linkage.catalog.PARAMETERS`` first. Keywords given as
+    ``None`` are ignored; unknown ones raise ``TypeError`` naming them. See docs/twin.md.
     """
     given = {k: v for k, v in params.items() if v is not None}
     unknown = sorted(set(given) - set(_PARAM_KEYS) - set(_OPTIONS))
@@ -69,6 +82,8 @@ def make_twin(**params: Any) -> TwinSystem | TwinFullSystem:
     elif "W" in given:
         raise TypeError(f"twin: W (kinetic energy of the conservative flow) applies only with torque "
                         f"'none'; the torque law {torque!r} sets the energy itself")
+    for k in sorted(set(given) & set(PARAMETERS)):
+        PARAMETERS[k].check(given[k])
     fields = {_PARAM_KEYS[k]: v for k, v in given.items() if k in _PARAM_KEYS}
     fields.setdefault("torque", torque)
     for k in ("solref", "solimp"):
@@ -79,11 +94,24 @@ def make_twin(**params: Any) -> TwinSystem | TwinFullSystem:
                 raise TypeError(f"{k} must be a sequence of numbers, got {fields[k]!r}") from None
     p = TwinParams(**fields)
     opts = {k: given[k] for k in _OPTIONS if k in given}
+    if p.imperfections is not None and p.imperfections.is_geometric:
+        s = GEOMETRIC_SLACK * p.imperfections.geometric_scale(p.r, p.R)
+        for k, default in (("input_tol", 1e-6), ("rate_tol", 1e-5), ("gap_tol", 1e-4)):
+            opts.setdefault(k, default + s)
     full = opts.pop("full_state", False)
     if not isinstance(full, bool):
         raise TypeError(f"full_state must be True or False, got {full!r}")
+    geometric = p.imperfections is not None and p.imperfections.is_geometric
     if full:
+        if geometric:
+            raise ValueError("full_state=True does not take geometric imperfections (axle offsets, pin "
+                             "radii, rod lengths): the 12-D twin converts states with the ideal "
+                             "mechanism's formulas; use the disk state (full_state=False)")
         for k in ("cache_size", "ledger_size"):
             opts.pop(k, None)
         return TwinFullSystem(p, **opts)
+    if geometric:
+        from linkage.twin.imperfect import ImperfectTwinSystem
+
+        return ImperfectTwinSystem(p, **opts)
     return TwinSystem(p, **opts)

@@ -24,18 +24,13 @@ FD_SCHEMES = {"forward": 1e-6, "central": 1e-5}
 #: The 6-D twin's default scheme: forward (4 + 1 engine runs per step instead of 8 + 1; error ~1e-6
 #: of |J|). The 12-D twin keeps central differences (TwinFullSystem.fd_default).
 FD_DEFAULT = "forward"
+#: Step of the central differences of the consistent lift (disk state -> qpos, qvel) along a direction.
+LIFT_H = 1e-5
 
 
 def _float_array(x, shape: tuple[int, ...], name: str) -> np.ndarray:
-    try:
-        a = np.array(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a real array of shape {shape}, got {x!r}") from None
-    if a.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {a!r}")
-    return a
+    """A finite float64 copy of ``x`` of shape ``shape`` (:func:`linkage.reduced.checks.state_array`)."""
+    return checks.state_array(x, (shape,), name)
 
 
 class _TwinBase:
@@ -78,6 +73,8 @@ class _TwinBase:
         params.update(r=p.r, R=p.R, rod_mass=p.rod_mass, dt=p.timestep, integrator=p.integrator,
                       disk_inertia=p.disk_inertia, solref=list(p.solref), solimp=list(p.solimp),
                       regularizer=p.regularizer)
+        if p.imperfections is not None:  # manufacturing imperfections (linkage.twin.imperfections)
+            params["imperfections"] = p.imperfections.nonzero()
         self.W0 = None
         if p.torque == "none":
             self.W0 = 0.3 if W is None else checks.kinetic_energy(W)
@@ -98,8 +95,9 @@ class _TwinBase:
 
     @property
     def threads(self) -> int:
-        """Threads of the tangent map's batched rollouts (``make_twin(threads=...)``; default
-        ``$LINKAGE_TWIN_THREADS``, else 1 inside a Dask worker, else min(2, cores)).
+        """Threads of the tangent map's engine runs (``make_twin(threads=...)``).
+
+        Default: ``$LINKAGE_TWIN_THREADS``, else 1 inside a Dask worker, else min(2, cores).
         """
         return self._engine.threads
 
@@ -139,19 +137,14 @@ class _TwinBase:
 
     def _lift_derivative(self, x: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Directional derivatives (dqpos (k, 6), dqvel (k, 6)) of the lift at disk state x along U (6, k)."""
-        h = 1e-5
-        k = U.shape[1]
-        P = np.concatenate([x[None, :] + h * U.T, x[None, :] - h * U.T])
-        Q, V = st.lift_arrays(P[:, :3], P[:, 3:], self.p.r, self.p.R)
-        dQ = Q[:k] - Q[k:]
-        dQ[:, st.PSI_IDX] = np.remainder(dQ[:, st.PSI_IDX] + math.pi, TWO_PI) - math.pi
-        return dQ / (2 * h), (V[:k] - V[k:]) / (2 * h)
+        return st.lift_derivative_nb(np.ascontiguousarray(x, dtype=np.float64),
+                                     np.ascontiguousarray(U, dtype=np.float64), float(self.p.r), LIFT_H)
 
     def _fd(self, q0: np.ndarray, v0: np.ndarray, warm, t: float, n: int, dQ: np.ndarray,
             dV: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """Differences (k, 6), (k, 6) of the n-step map's (qpos, qvel) along (dQ, dV) (k, 6).
 
-        One rollout runs the perturbed states and, last, the nominal one: ``forward``, k + 1 states,
+        One batch runs the perturbed states and, last, the nominal one: ``forward``, k + 1 states,
         (x(s + h d) - x(s)) / h; ``central``, 2k + 1, (x(s + h d) - x(s - h d)) / (2 h). The map
         is 2 pi-periodic in the angles: the perturbed runs start from the angles reduced to
         [-pi, pi] (their digits carry h d). Returns also the nominal (qpos, qvel, warmstart) after
@@ -160,27 +153,39 @@ class _TwinBase:
         multiples of 2 pi (equal to advance's bit for bit if the angles are within [-pi, pi], else
         to round-off).
         """
+        Q, V, shift = self._fd_starts(q0, v0, dQ, dV)
+        w0 = np.zeros(self._engine.nv) if warm is None else warm
+        Qo, Vo, w1 = self._engine.final_states(Q, V, w0, t, n)
+        self._engine._check_gap(Qo[-1], t, t + n * self.timestep)
+        JQ, JV, q1 = self._fd_finish(Qo, Vo, dQ.shape[0], shift)
+        return JQ, JV, (q1, Vo[-1], w1)
+
+    def _fd_starts(self, q0: np.ndarray, v0: np.ndarray, dQ: np.ndarray,
+                   dV: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The runs' initial (qpos (m, 6), qvel (m, 6)) of :meth:`_fd` (the nominal last) and the angles' 2 pi shift (6,)."""
         eps = self.fd_eps
         shift = TWO_PI * np.round(q0 / TWO_PI)
         qw = q0 - shift
-        k = dQ.shape[0]
         if self.fd_scheme == "forward":
             Q = np.concatenate([qw + eps * dQ, qw[None, :]])
             V = np.concatenate([v0 + eps * dV, v0[None, :]])
         else:
             Q = np.concatenate([qw + eps * dQ, qw - eps * dQ, q0[None, :]])
             V = np.concatenate([v0 + eps * dV, v0 - eps * dV, v0[None, :]])
-        w0 = np.zeros(self._engine.nv) if warm is None else warm
-        Qo, Vo, w1 = self._engine.final_states(Q, V, w0, t, n)
+        return Q, V, shift
+
+    def _fd_finish(self, Qo: np.ndarray, Vo: np.ndarray, k: int,
+                   shift: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Differences (k, 6), (k, 6) of :meth:`_fd` from the runs' final states (m, 6), and the nominal qpos (6,)."""
+        eps = self.fd_eps
         q1 = Qo[-1]
-        self._engine._check_gap(q1, t, t + n * self.timestep)
         if self.fd_scheme == "forward":
             JQ, JV = (Qo[:k] - q1) / eps, (Vo[:k] - Vo[-1]) / eps
             if shift.any():
                 q1 = q1 + shift
         else:
             JQ, JV = (Qo[:k] - Qo[k : 2 * k]) / (2 * eps), (Vo[:k] - Vo[k : 2 * k]) / (2 * eps)
-        return JQ, JV, (q1, Vo[-1], w1)
+        return JQ, JV, q1
 
     @staticmethod
     def _check_V(V, dim: int) -> np.ndarray:

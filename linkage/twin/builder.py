@@ -12,8 +12,20 @@ import mujoco
 import numpy as np
 
 from linkage import MODELS_DIR, geometry
-from linkage.catalog import PAPER_MU, PAPER_NU, R_PIN_DEFAULT, R_ROD_DEFAULT, REGULARIZERS, TORQUES
+from linkage.catalog import (
+    DISK_INERTIA_DEFAULT,
+    PAPER_MU,
+    PAPER_NU,
+    PARAMETERS,
+    R_PIN_DEFAULT,
+    R_ROD_DEFAULT,
+    REGULARIZERS,
+    ROD_MASS_DEFAULT,
+    ROD_RADIUS_DEFAULT,
+    TORQUES,
+)
 from linkage.twin import state as st
+from linkage.twin.imperfections import Imperfections, apply
 
 #: The shipped model file (``to_xml(TwinParams())``; a test checks it within :data:`FILE_DIGITS`).
 MODEL_DIR = MODELS_DIR / "triple_linkage"
@@ -81,13 +93,15 @@ class TwinParams:
     disks gets an effective impedance well below solimp's, see :mod:`linkage.twin.closure`) or
     ``"calibrated"`` (every closure mode at least at solimp's impedance; applied to the compiled
     model, so the MJCF file is the same).
+    imperfections : per-disk manufacturing imperfections (:class:`linkage.twin.imperfections.Imperfections`,
+    or a dict of its fields; ``None`` or all zero: the ideal twin, stored as ``None``).
     """
 
     r: float = R_PIN_DEFAULT
     R: float = R_ROD_DEFAULT
-    disk_inertia: float = 1.0
-    rod_mass: float = 0.01
-    rod_radius: float = 0.01
+    disk_inertia: float = DISK_INERTIA_DEFAULT
+    rod_mass: float = ROD_MASS_DEFAULT
+    rod_radius: float = ROD_RADIUS_DEFAULT
     timestep: float = 1e-3
     integrator: str = "RK4"
     solref: tuple[float, float] | None = None
@@ -98,11 +112,27 @@ class TwinParams:
     mu: float | None = None
     nu: float | None = None
     regularizer: str = "mujoco"
+    imperfections: Imperfections | None = None
 
     def __post_init__(self) -> None:
         r, R = geometry.check_lengths(self.r, self.R)
         object.__setattr__(self, "r", r)
         object.__setattr__(self, "R", R)
+        imp = self.imperfections
+        if isinstance(imp, dict):
+            names = [f.name for f in dataclasses.fields(Imperfections)]
+            unknown = sorted(set(imp) - set(names))
+            if unknown:
+                raise TypeError(f"imperfections: unknown field(s) {', '.join(unknown)}; the fields are "
+                                f"{', '.join(names)}")
+            imp = Imperfections(**imp)
+        if imp is not None and not isinstance(imp, Imperfections):
+            raise TypeError(f"imperfections must be None, an Imperfections or a dict of its fields, got {imp!r}")
+        if imp is not None:
+            imp.check(r, R)
+        object.__setattr__(self, "imperfections", None if imp is None or imp.is_ideal else imp)
+        for name in ("disk_inertia", "rod_mass", "rod_radius"):  # the catalog's ranges first
+            object.__setattr__(self, name, PARAMETERS[name].check(getattr(self, name)))
         for name in ("disk_inertia", "rod_mass", "rod_radius", "timestep", "tolerance"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
@@ -136,14 +166,8 @@ class TwinParams:
                              f"got {self.iterations!r}")
         mu = PAPER_MU[self.torque] if self.mu is None else self.mu
         nu = PAPER_NU if self.nu is None else self.nu
-        for name, v in (("mu", mu), ("nu", nu)):
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
-                    or not math.isfinite(v):
-                raise ValueError(f"{name} must be a finite real number, got {v!r}")
-        if nu < 0:
-            raise ValueError(f"nu must be >= 0 (the saturation of the torque law), got {nu!r}")
-        object.__setattr__(self, "mu", float(mu))
-        object.__setattr__(self, "nu", float(nu))
+        object.__setattr__(self, "mu", PARAMETERS["mu"].check(mu))
+        object.__setattr__(self, "nu", PARAMETERS["nu"].check(nu))
         solref = (2.0 * self.timestep, 1.0) if self.solref is None else tuple(float(x) for x in self.solref)
         if len(solref) != 2 or not all(math.isfinite(x) for x in solref) or solref[0] <= 0 or solref[1] <= 0:
             raise ValueError(f"solref must be (timeconst > 0, dampratio > 0), got {self.solref!r}")
@@ -176,6 +200,7 @@ class TwinParams:
         d = dataclasses.asdict(self)
         d["solref"] = list(self.solref)
         d["solimp"] = list(self.solimp)
+        d["imperfections"] = None if self.imperfections is None else self.imperfections.as_dict()
         return d
 
 
@@ -373,6 +398,9 @@ def build_spec(p: TwinParams | None = None, *, digits: int | None = None,
         act.set_to_motor()
 
     s.add_key(name=KEYFRAME, qpos=[n(x) for x in qpos0], qvel=[nv(x) for x in qvel0])
+    if p.imperfections is not None:  # by element name; the keyframe stays the ideal pose
+        apply(s, p, p.imperfections)
+        s.comment += f"Imperfections (linkage.twin.imperfections): {p.imperfections.nonzero()}\n"
     return s
 
 

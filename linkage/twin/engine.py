@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import math
 import os
 import sys
+import threading
+from concurrent import futures
 
 import mujoco
 import numpy as np
@@ -22,12 +25,13 @@ _WARN_CAUSE = {
     mujoco.mjtWarning.mjWARN_CONTACTFULL: "the contact buffer ran out (contactfull)",
     mujoco.mjtWarning.mjWARN_BADCTRL: "non-finite controls (bad ctrl)",
 }
+_WARN_IDX = np.array([int(w) for w in _WARN_CAUSE])
 _FIX = ("lower the timestep (make_twin(dt=...)), raise rod_mass, or soften the loop closure "
         "(make_twin(solref=(timeconst, 1.0)) with a larger timeconst); and start on the closure "
         "surface (system.initial_state or system.project)")
 #: Engine steps per call of mj_step(nstep=...) between checks of the warning counters.
 CHUNK = 20000
-#: Environment variable setting the twin's rollout threads when ``make_twin(threads=...)`` is not given.
+#: Environment variable setting the twin's engine threads when ``make_twin(threads=...)`` is not given.
 THREADS_ENV = "LINKAGE_TWIN_THREADS"
 
 
@@ -51,8 +55,10 @@ def _in_dask_worker() -> bool:
 
 
 def default_threads() -> int:
-    """Rollout threads when none are given: ``$LINKAGE_TWIN_THREADS``, else 1 inside a Dask worker
-    (the workers already share the cores), else min(2, cores available to this process).
+    """Engine threads of the tangent map when none are given.
+
+    ``$LINKAGE_TWIN_THREADS``, else 1 inside a Dask worker (the workers already share the
+    cores), else min(2, cores available to this process).
     """
     env = os.environ.get(THREADS_ENV, "").strip()
     if env:
@@ -61,7 +67,7 @@ def default_threads() -> int:
         except ValueError:
             n = 0
         if n < 1:
-            raise ValueError(f"{THREADS_ENV} must be a positive integer (rollout threads of the twin), "
+            raise ValueError(f"{THREADS_ENV} must be a positive integer (engine threads of the twin), "
                              f"got {env!r}")
         return n
     if _in_dask_worker():
@@ -74,7 +80,7 @@ def check_threads(threads) -> int | None:
     if threads is None:
         return None
     if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise ValueError(f"threads must be a positive integer (rollout threads of the tangent map) or "
+        raise ValueError(f"threads must be a positive integer (engine threads of the tangent map) or "
                          f"None (default: ${THREADS_ENV}, else 1 in a Dask worker, else min(2, cores)), "
                          f"got {threads!r}")
     return int(threads)
@@ -88,17 +94,18 @@ class TwinInstabilityError(ValueError):
 
 
 class _Engine:
-    """One compiled model with its MjData and rollout pools; steps with checks.
+    """One compiled model with its MjData, a recording rollout and a pool of threads; steps with checks.
 
-    ``threads``: threads of the batched rollouts (``final_states``; None: :func:`default_threads`,
+    ``threads``: threads of the tangent map's runs (``final_states``, ``run_lists``; None: :func:`default_threads`,
     resolved at the first batch). Results do not depend on it (each state runs on its own MjData).
     """
 
     def __init__(self, p: TwinParams, gap_tol: float = 1e-4, threads: int | None = None):
         self.p = p
         self._threads = check_threads(threads)
-        self._pool: tuple[mj_rollout.Rollout, list[mujoco.MjData]] | None = None
-        self._buffers: dict[tuple[int, int], tuple] = {}
+        self._datas: list[mujoco.MjData] = []
+        self._executor: futures.ThreadPoolExecutor | None = None
+        self._executor_size = 0
         self.gap_tol = float(gap_tol)
         self.model = build_model(p)
         # no silent reset of the state after an instability: we detect it and raise
@@ -116,24 +123,16 @@ class _Engine:
 
     @property
     def threads(self) -> int:
-        """Threads of the batched rollouts (resolved from the default at first use)."""
+        """Threads of the tangent map's engine runs (resolved from the default at first use)."""
         if self._threads is None:
             self._threads = default_threads()
         return self._threads
 
-    def _batch_pool(self) -> tuple[mj_rollout.Rollout, list[mujoco.MjData]]:
-        """The persistent rollout pool of ``final_states`` and its MjData, one per thread."""
-        if self._pool is None:
-            n = self.threads
-            if n == 1:
-                self._pool = (self._rollout, [self._rdata])
-            else:
-                self._pool = (mj_rollout.Rollout(nthread=n), [mujoco.MjData(self.model) for _ in range(n)])
-        return self._pool
-
     def substeps(self, dt: float, nsteps: int = 1) -> int:
-        """Engine steps per step ``dt``: dt must be a positive integer multiple of the timestep (and
-        ``nsteps`` such steps at most :data:`linkage.reduced.checks.MAX_STEPS` engine steps).
+        """Engine steps per step ``dt``.
+
+        ``dt`` must be a positive integer multiple of the timestep (and ``nsteps`` such steps at
+        most :data:`linkage.reduced.checks.MAX_STEPS` engine steps).
         """
         k = round(dt / self.timestep)
         if k < 1 or abs(k * self.timestep - dt) > 1e-9 * dt:
@@ -228,46 +227,101 @@ class _Engine:
             self._fail("a diverged rollout (a warning stopped it, or a non-finite state)", t0,
                        float(np.nanmax(times)))
 
+    # ---------------------------------------------------------------- runs on the thread pool
+
+    def _data(self, i: int) -> mujoco.MjData:
+        """The MjData of pool thread i (0: the calling thread), made at first use."""
+        while len(self._datas) <= i:
+            self._datas.append(mujoco.MjData(self.model))
+        return self._datas[i]
+
+    def run1(self, i: int, q: np.ndarray, v: np.ndarray, warm: np.ndarray, t: float,
+             n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(qpos, qvel, qacc_warmstart) after n engine steps from (q, v) at time t, on pool thread i's MjData.
+
+        The same numbers on every thread (the MjData is reset first, so nothing of an earlier run
+        is left; MuJoCo releases the GIL while it steps). Warnings and non-finite states raise
+        :class:`TwinInstabilityError`; the caller counts the steps and checks the closure gap.
+        """
+        m, d = self.model, self._data(i)
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = q
+        d.qvel[:] = v
+        d.qacc_warmstart[:] = warm
+        d.time = t
+        mujoco.mj_step(m, d, nstep=n)
+        if d.warning.number[_WARN_IDX].any():  # (the counters of one array: the cheap check first)
+            for w, cause in _WARN_CAUSE.items():
+                if d.warning[w].number:
+                    self._fail(cause, t, float(d.time))
+        q1, v1 = d.qpos.copy(), d.qvel.copy()
+        if not math.isfinite(float(q1.sum() + v1.sum())):
+            self._fail("a non-finite state", t, float(d.time))
+        return q1, v1, d.qacc_warmstart.copy()
+
+    def run_lists(self, lists: list[list], fn) -> None:
+        """Run ``fn(i, task)`` for the tasks of ``lists[i]`` in order on pool thread i, all lists at once.
+
+        List 0 runs in the calling thread, the others on a persistent pool of ``threads - 1``
+        worker threads. The first exception of any thread is raised here after all have stopped.
+        """
+        lists = [lst for lst in lists if lst] or [[]]
+        if len(lists) == 1:
+            for task in lists[0]:
+                fn(0, task)
+            return
+        if self._executor is None or self._executor_size < len(lists) - 1:
+            if self._executor is not None:
+                self._executor.shutdown(wait=True)
+            self._executor = futures.ThreadPoolExecutor(max_workers=self.threads - 1,
+                                                        thread_name_prefix="twin-fd")
+            self._executor_size = self.threads - 1
+        failed = threading.Event()
+
+        def work(i: int) -> None:
+            try:
+                for task in lists[i]:
+                    if failed.is_set():
+                        return
+                    fn(i, task)
+            except BaseException:
+                failed.set()
+                raise
+
+        jobs = [self._executor.submit(work, i) for i in range(1, len(lists))]
+        first: BaseException | None = None
+        try:
+            work(0)
+        except BaseException as exc:
+            first = exc
+        for job in jobs:
+            try:
+                job.result()
+            except BaseException as exc:
+                first = first or exc
+        if first is not None:
+            raise first
+
     def final_states(self, Q: np.ndarray, V: np.ndarray, warm: np.ndarray, t: float,
                      n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(qpos (k, 6), qvel (k, 6)) after ``n`` steps from each of k initial states, in one rollout.
+        """(qpos (k, 6), qvel (k, 6)) after ``n`` steps from each of k initial states, at once.
 
         All start from the warmstart ``warm`` (nv,). Returns also the final warmstart of the last
-        state. The batch runs on the persistent pool (``threads``, one MjData each) into reused
-        buffers; the numbers do not depend on the number of threads.
+        state. The runs are shared out over the pool (``threads``, one MjData each, the calling
+        thread included); the numbers do not depend on the number of threads.
         """
         k = Q.shape[0]
-        buf = self._buffers.get((k, n))
-        if buf is None:
-            if len(self._buffers) >= 8:
-                self._buffers.clear()
-            buf = ([self.model] * k, np.empty((k, self.nstate)), np.empty((k, self.nv)),
-                   np.empty((k, n, self.nstate)), np.empty((k, n, 0)))
-            self._buffers[(k, n)] = buf
-        models, S0, W, S, sens = buf
-        S0[:, 0] = t
-        S0[:, 1 : 1 + st.NQ] = Q
-        S0[:, 1 + st.NQ :] = V
-        W[:] = warm
-        pool, datas = self._batch_pool()
-        pool.rollout(models, datas, S0, None, skip_checks=True, nstep=n, initial_warmstart=W,
-                     state=S, sensordata=sens)
-        last = S[:, -1, :]
-        # a warning stops a rollout (its time stalls) and NaNs propagate: the final rows tell both
-        t_end = t + n * self.timestep
-        if not (np.all(np.abs(last[:, 0] - t_end) <= 0.5 * self.timestep) and np.all(np.isfinite(last))):
-            self._check_rollout(S, t)
-            self._fail("a diverged rollout (a warning stopped it, or a non-finite state)", t, t_end)
-        self.steps_taken += n * k
-        Qo = last[:, 1 : 1 + st.NQ].copy()
-        Vo = last[:, 1 + st.NQ :].copy()
-        return Qo, Vo, self._warmstart_of(datas, Qo[-1], Vo[-1])
+        Qo = np.empty((k, st.NQ))
+        Vo = np.empty((k, st.NQ))
+        wl: list[np.ndarray] = [warm]
+        nt = min(self.threads, k)
+        lists = [list(range(i, k, nt)) for i in range(nt)]
 
-    def _warmstart_of(self, datas: list[mujoco.MjData], q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The warmstart left by the rollout that ended at (q, v): the MjData that ran it last holds it."""
-        if len(datas) == 1:
-            return datas[0].qacc_warmstart.copy()
-        for d in datas:
-            if np.array_equal(d.qpos, q) and np.array_equal(d.qvel, v):
-                return d.qacc_warmstart.copy()
-        raise RuntimeError("twin: no rollout thread holds the last state's warmstart")  # pragma: no cover
+        def one(i: int, j: int) -> None:
+            Qo[j], Vo[j], wj = self.run1(i, Q[j], V[j], warm, t, n)
+            if j == k - 1:
+                wl[0] = wj
+
+        self.run_lists(lists, one)
+        self.steps_taken += n * k
+        return Qo, Vo, wl[0]

@@ -81,8 +81,10 @@ class TwinFullSystem(_TwinBase):
         return np.ascontiguousarray(Qm)
 
     def advance_tangent(self, x, t: float, dt: float, nsteps: int, V) -> tuple[np.ndarray, np.ndarray]:
-        """State and tangent vectors V (12, k) after ``nsteps`` steps: finite differences along each column
-        (``fd_scheme``: forward, one engine run per column, or central, two; plus the nominal run).
+        """State and tangent vectors V (12, k) after ``nsteps`` steps.
+
+        Finite differences along each column (``fd_scheme``: forward, one engine run per
+        column, or central, two; plus the nominal run).
         """
         t = checks.step_args(t, dt, nsteps)
         k = self._engine.substeps(float(dt), nsteps)

@@ -14,8 +14,10 @@ def _collect_mujoco_warning(msg: str) -> None:
 
 
 def capture_mujoco_warnings() -> list[str]:
-    """Route MuJoCo's warnings of this process into a list (returned) instead of its default
-    handler, which prints them and appends them to ``MUJOCO_LOG.TXT`` in the current folder.
+    """The list (returned) that MuJoCo's warnings of this process go into from now on.
+
+    Instead of its default handler, which prints them and appends them to ``MUJOCO_LOG.TXT`` in
+    the current folder.
 
     The twin checks the engine's warning counters itself and raises a clear error, so the text
     is only added to that error (:func:`mujoco_warnings`). Idempotent; for worker processes.
@@ -29,9 +31,10 @@ def capture_mujoco_warnings() -> list[str]:
 
 @contextlib.contextmanager
 def mujoco_warnings(enabled: bool = True) -> Iterator[list[str]]:
-    """While inside, MuJoCo's warnings go into the list yielded (see :func:`capture_mujoco_warnings`);
-    the previous handler is restored on exit. ``enabled=False`` yields an empty list and does
-    nothing (no import of mujoco).
+    """A context in which MuJoCo's warnings go into the list yielded.
+
+    See :func:`capture_mujoco_warnings`; the previous handler is restored on exit.
+    ``enabled=False`` yields an empty list and does nothing (no import of mujoco).
     """
     if not enabled:
         yield []

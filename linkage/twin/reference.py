@@ -8,19 +8,22 @@ from collections.abc import Iterator
 import mujoco
 import numpy as np
 
+from linkage.catalog import check_torque
+from linkage.reduced.torque import torques
 from linkage.twin import state as st
 
 
 def law_torque(torque: str, mu: float, nu: float, w: np.ndarray) -> np.ndarray:
-    """Torques (..., 3) of law (15) ``energy``, (18) ``self`` or ``none`` at angular velocities w (..., 3)."""
+    """Torques (..., 3) of the law ``torque`` (a name of :data:`linkage.catalog.LAWS`) at angular velocities w (..., 3).
+
+    The numpy definition of :func:`linkage.reduced.torque.torques` (the one the reduced systems'
+    observables use), so that the twin's tests compare the engine with the laws as the project
+    defines them, not with a second copy of the formulas. An unknown name raises the catalog's
+    ``ValueError`` (:func:`linkage.catalog.check_torque`).
+    """
+    name = check_torque(torque)
     w = np.asarray(w, dtype=float)
-    if torque == "energy":
-        return (mu - nu * np.sum(w * w, axis=-1, keepdims=True)) * w
-    if torque == "self":
-        return (mu - nu * w * w) * w
-    if torque == "none":
-        return np.zeros_like(w)
-    raise ValueError(f"torque must be one of none, energy, self, got {torque!r}")
+    return torques(name, mu, nu, w.reshape(-1, 3)).reshape(w.shape)
 
 
 def python_loop(model: mujoco.MjModel, data: mujoco.MjData, nstep: int, torque: str, mu: float,
@@ -38,9 +41,11 @@ def python_loop(model: mujoco.MjModel, data: mujoco.MjData, nstep: int, torque: 
 
 @contextlib.contextmanager
 def passive_callback(torque: str, mu: float, nu: float) -> Iterator[None]:
-    """Install the law as a Python ``mjcb_passive`` callback (adds it to ``qfrc_passive`` at every
-    force evaluation, RK4 stages included); restores the previous callback on exit. Global: use only
-    in a test or a benchmark, with a model that carries no law of its own.
+    """The law installed as a Python ``mjcb_passive`` callback while the context lasts.
+
+    It adds the law to ``qfrc_passive`` at every force evaluation (RK4 stages included) and
+    restores the previous callback on exit. Global: use only in a test or a benchmark, with a model
+    that carries no law of its own.
     """
     dofs = st.THETA_IDX
 

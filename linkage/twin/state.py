@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from linkage import geometry
+from linkage.geometry.circumcircle import closure_derivs_nb
 
 #: qpos (= qvel) order of the model's joints: theta1, psi1, theta2, psi2, theta3, psi3 (depth-first
 #: body order disk1, rod1, disk2, rod2, disk3, rod3; a test checks it against jnt_qposadr).
@@ -159,8 +161,14 @@ def physical_basis(x: np.ndarray, r: float, R: float) -> np.ndarray:
     """Orthonormal basis (6, 4) of the physical tangent space at the disk state x (6,).
 
     The perturbations (d theta, d omega) that keep F = 0 and dF/dt = grad F . omega = 0 to first
-    order: grad F . d theta = 0 and (Hess F omega) . d theta + grad F . d omega = 0.
+    order: grad F . d theta = 0 and (Hess F omega) . d theta + grad F . d omega = 0. Compiled
+    (:func:`physical_basis_nb`); ``physical_basis_np`` is the numpy reference the tests hold it to.
     """
+    return physical_basis_nb(np.ascontiguousarray(x, dtype=np.float64), float(r), float(R))
+
+
+def physical_basis_np(x: np.ndarray, r: float, R: float) -> np.ndarray:
+    """The numpy reference of :func:`physical_basis`: (6, 4) from a complete QR of [N^T | I] (6, 8)."""
     _F, g, H = geometry.closure_derivs_nb(np.ascontiguousarray(x[:3], dtype=float), r, R)
     N = np.zeros((2, 6))
     N[0, :3] = g
@@ -169,3 +177,125 @@ def physical_basis(x: np.ndarray, r: float, R: float) -> np.ndarray:
     # complete orthonormal basis: QR of [N^T | I]; the last 4 columns span the null space of N
     Q, _ = np.linalg.qr(np.concatenate([N.T, np.eye(6)], axis=1), mode="complete")
     return np.ascontiguousarray(Q[:, 2:6])
+
+
+# --------------------------------------------------------------------------- compiled kernels
+# The per-interval work of the tangent map (the physical basis and the lift's derivative along it)
+# in numba: in numpy they cost ~0.7 ms per QR interval, a third of 100 engine steps (docs/twin.md).
+
+_CXA = np.ascontiguousarray(geometry.CENTRES[:, 0], dtype=np.float64)
+_CYA = np.ascontiguousarray(geometry.CENTRES[:, 1], dtype=np.float64)
+_ALA = np.ascontiguousarray(ALPHA, dtype=np.float64)
+
+
+@numba.njit(cache=True)
+def physical_basis_nb(x, r, R):  # pragma: no cover (compiled)
+    """(6, 4) orthonormal basis of the physical tangent space at the disk state x (6,).
+
+    The null space of N = [[grad F, 0], [Hess F omega, grad F]] from the QR of [N^T | I] (6, 8).
+    """
+    _F, g, H = closure_derivs_nb(x[:3].copy(), r, R)
+    M = np.zeros((6, 8))
+    for i in range(3):
+        M[i, 0] = g[i]
+        M[3 + i, 1] = g[i]
+        hw = 0.0
+        for j in range(3):
+            hw += H[i, j] * x[3 + j]
+        M[i, 1] = hw
+    for i in range(6):
+        M[i, 2 + i] = 1.0
+    Q, _R = np.linalg.qr(M)  # (6, 6): complete, as M has more columns than rows
+    return np.ascontiguousarray(Q[:, 2:6])
+
+
+@numba.njit(cache=True)
+def _wrap_nb(a):  # pragma: no cover (compiled)
+    """The angle a wrapped to [-pi, pi) (as :func:`_wrap`)."""
+    return np.mod(a + math.pi, 2.0 * math.pi) - math.pi
+
+
+@numba.njit(cache=True)
+def _lift_into(th, om, r, q, v):  # pragma: no cover (compiled)
+    """The lift of (theta, omega) (3,) each into qpos q (6,) and qvel v (6,): :func:`lift_arrays` for one state."""
+    Px = np.empty(3)
+    Py = np.empty(3)
+    Pdx = np.empty(3)
+    Pdy = np.empty(3)
+    z = np.empty(3, dtype=np.complex128)
+    for k in range(3):
+        ct, sn = math.cos(th[k]), math.sin(th[k])
+        qx = r * (_CXA[k] * ct - _CYA[k] * sn)  # q_k = r c_k e^{i theta_k}; P_k = c_k - q_k
+        qy = r * (_CXA[k] * sn + _CYA[k] * ct)
+        Px[k] = _CXA[k] - qx
+        Py[k] = _CYA[k] - qy
+        Pdx[k] = qy * om[k]
+        Pdy[k] = -qx * om[k]
+        z[k] = complex(Px[k], Py[k])
+    z1, z2, z3 = z[0], z[1], z[2]
+    a2 = Px[0] * Px[0] + Py[0] * Py[0]
+    b2 = Px[1] * Px[1] + Py[1] * Py[1]
+    c2 = Px[2] * Px[2] + Py[2] * Py[2]
+    den = np.conj(z1) * (z2 - z3) + np.conj(z2) * (z3 - z1) + np.conj(z3) * (z1 - z2)
+    Oc = (a2 * (z2 - z3) + b2 * (z3 - z1) + c2 * (z1 - z2)) / den
+    Ox, Oy = Oc.real, Oc.imag
+    Dx = np.empty(3)
+    Dy = np.empty(3)
+    sdot = np.empty(3)
+    for k in range(3):
+        Dx[k] = Ox - Px[k]
+        Dy[k] = Oy - Py[k]
+        sdot[k] = Dx[k] * Pdx[k] + Dy[k] * Pdy[k]
+    a11 = Px[0] - Px[1]
+    a12 = Py[0] - Py[1]
+    a21 = Px[0] - Px[2]
+    a22 = Py[0] - Py[2]
+    b1 = sdot[1] - sdot[0]
+    b2_ = sdot[2] - sdot[0]
+    det = a11 * a22 - a12 * a21
+    Oxd = (b1 * a22 - a12 * b2_) / det
+    Oyd = (a11 * b2_ - a21 * b1) / det
+    for k in range(3):
+        ddx = Oxd - Pdx[k]
+        ddy = Oyd - Pdy[k]
+        phi = math.atan2(Dy[k], Dx[k])
+        phid = (Dx[k] * ddy - Dy[k] * ddx) / (Dx[k] * Dx[k] + Dy[k] * Dy[k])
+        q[2 * k] = th[k]
+        q[2 * k + 1] = _wrap_nb(phi - _ALA[k] - th[k])
+        v[2 * k] = om[k]
+        v[2 * k + 1] = phid - om[k]
+
+
+@numba.njit(cache=True)
+def lift_derivative_nb(x, U, r, h):  # pragma: no cover (compiled)
+    """Central differences (dqpos (k, 6), dqvel (k, 6)) of the lift at the disk state x (6,) along U (6, k), step h.
+
+    The rod angles' differences are wrapped to [-pi, pi) (the lift wraps psi). Error ~h^2 of the
+    lift's third derivative plus 1e-16 / h of round-off.
+    """
+    k = U.shape[1]
+    dQ = np.empty((k, 6))
+    dV = np.empty((k, 6))
+    thp = np.empty(3)
+    omp = np.empty(3)
+    thm = np.empty(3)
+    omm = np.empty(3)
+    qp = np.empty(6)
+    vp = np.empty(6)
+    qm = np.empty(6)
+    vm = np.empty(6)
+    for j in range(k):
+        for i in range(3):
+            thp[i] = x[i] + h * U[i, j]
+            thm[i] = x[i] - h * U[i, j]
+            omp[i] = x[3 + i] + h * U[3 + i, j]
+            omm[i] = x[3 + i] - h * U[3 + i, j]
+        _lift_into(thp, omp, r, qp, vp)
+        _lift_into(thm, omm, r, qm, vm)
+        for i in range(6):
+            d = qp[i] - qm[i]
+            if i % 2 == 1:
+                d = _wrap_nb(d)
+            dQ[j, i] = d / (2.0 * h)
+            dV[j, i] = (vp[i] - vm[i]) / (2.0 * h)
+    return dQ, dV

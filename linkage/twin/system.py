@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import collections
+import math
+import threading
 
 import numpy as np
 
@@ -94,6 +96,51 @@ class _Ledger:
         out[hit] = vals[i[hit]]
         return out
 
+
+
+#: Shortest stretch (engine steps) a call of the tangent map is cut into: each call of at least twice
+#: this is cut into two or more stretches (at most FD_SEGMENT each), so that 2 threads can start the
+#: second stretch's runs while the first one's perturbed runs finish (TwinSystem._pipeline).
+MIN_STRETCH = 40
+
+
+def segment_lengths(total: int) -> list[int]:
+    """Engine steps of the stretches a tangent-map call of ``total`` engine steps is cut into.
+
+    ``ceil(total / FD_SEGMENT)`` stretches, and at least 2 if ``total >= 2 * MIN_STRETCH``; as equal
+    as whole steps allow (the first ones one step longer). The cut depends on ``total`` alone, never
+    on the threads, so the numbers do not either.
+    """
+    n = max(1, math.ceil(total / FD_SEGMENT))
+    if total >= 2 * MIN_STRETCH:
+        n = max(n, 2)
+    base, extra = divmod(total, n)
+    return [base + (1 if i < extra else 0) for i in range(n)]
+
+
+def schedule(lengths: list[int], runs: list[int], threads: int) -> list[list[tuple[int, int]]]:
+    """Which thread runs what, in order: ``lists[i]`` of (stretch s, run j; j = -1 the nominal).
+
+    List scheduling of the runs of all stretches (``runs[s]`` of ``lengths[s]`` engine steps each,
+    the nominal one of them): the nominal runs first, then the perturbed ones stretch by stretch;
+    each goes to the thread where it can start earliest, a stretch's runs not before the nominal
+    run of the stretch before has ended. Every thread's list is in the order of its start times,
+    so no thread waits for a run placed after its own.
+    """
+    order = [(s, -1) for s in range(len(lengths))]
+    order += [(s, j) for s in range(len(lengths)) for j in range(runs[s] - 1)]
+    free = [0.0] * max(1, int(threads))
+    nominal_end: dict[int, float] = {}
+    lists: list[list[tuple[int, int]]] = [[] for _ in free]
+    for s, j in order:
+        ready = 0.0 if s == 0 else nominal_end[s - 1]
+        i = min(range(len(free)), key=lambda i: (max(free[i], ready), i))
+        end = max(free[i], ready) + lengths[s]
+        free[i] = end
+        lists[i].append((s, j))
+        if j < 0:
+            nominal_end[s] = end
+    return lists
 
 
 class TwinSystem(_TwinBase):
@@ -210,8 +257,9 @@ class TwinSystem(_TwinBase):
         return self._basis(_float_array(x, (6,), "x")).copy()
 
     def _basis(self, a: np.ndarray) -> np.ndarray:
-        """physical_basis at the disk state a (6,), remembered for the last state (the analysis asks
-        for it at the end of an interval and the next advance_tangent at its start).
+        """The physical basis (6, 4) at the disk state a (6,), remembered for the last state.
+
+        The analysis asks for it at the end of an interval and the next advance_tangent at its start.
         """
         key = a.tobytes()
         memo = self._basis_memo
@@ -227,53 +275,116 @@ class TwinSystem(_TwinBase):
         The columns of V are split into their physical part (in ``tangent_basis``) and the
         constraint-violating rest; each direction is lifted to the full engine state (derivative of
         the consistent lift) and carried by the engine's own step, displaced by fd_eps (``forward``,
-        the default: one run per direction; ``central``: +- fd_eps, two). All runs and the nominal
-        one are one rollout batch (``threads``). The physical part costs 4 extra engine steps per
-        step with forward differences, 8 with central ones (the 4 basis directions, or 1 / 2 per
-        column for k < 4); the rest, only if present, 2 / 4 more. Over long calls the map is
-        composed from stretches of at most FD_SEGMENT engine steps, re-expressed in the physical
+        the default: one run per direction; ``central``: +- fd_eps, two), beside the nominal run.
+        The physical part costs 4 extra engine steps per step with forward differences, 8 with
+        central ones (the 4 basis directions, or 1 / 2 per column for k < 4); the rest, only if
+        present, 2 / 4 more. The map is composed from stretches (:func:`segment_lengths`: two for
+        a call of 80 engine steps or more, at most FD_SEGMENT each), re-expressed in the physical
         basis at each joint (the small constraint-violating part of the images, the closure's
-        compliance, is dropped there as the analysis drops it between calls). The state returned
-        is advance's (forward differences: to round-off once the angles leave [-pi, pi], see _fd).
+        compliance, is dropped there as the analysis drops it between calls); their runs share
+        the ``threads`` (:meth:`_pipeline`). The state returned is advance's (forward
+        differences: to round-off once the angles leave [-pi, pi], see _fd).
         """
         t = checks.step_args(t, dt, nsteps)
         k = self._engine.substeps(float(dt), nsteps)
         Vm = self._check_V(V, 6)
         q, v, w = self._entry(x)
-        total = k * int(nsteps)
-        tt = float(t)
-        done = 0
-        while done < total:
-            n = min(FD_SEGMENT, total - done)
-            x0 = st.disk_state(q, v)
-            B = self._basis(x0)
-            Ct = B.T @ Vm
-            if done == 0:
-                Rn = Vm - B @ Ct
-                scale = max(float(np.abs(Vm).max()), 1e-300)
-                normal = float(np.abs(Rn).max()) > 1e-10 * scale
-            else:  # a joint between stretches: re-expressed in the physical basis
-                normal = False
-            if Vm.shape[1] < 4 and not normal:
+        lengths = segment_lengths(k * int(nsteps))
+        x0 = st.disk_state(q, v)
+        B = self._basis(x0)
+        Ct = B.T @ Vm
+        Rn = Vm - B @ Ct
+        scale = max(float(np.abs(Vm).max()), 1e-300)
+        normal = float(np.abs(Rn).max()) > 1e-10 * scale
+        if Vm.shape[1] < 4 and not normal:
+            # fewer columns than the basis: each stretch's directions are the images of the last
+            tt = float(t)
+            for i, n in enumerate(lengths):
+                if i:
+                    x0 = st.disk_state(q, v)
+                    B = self._basis(x0)
+                    Ct = B.T @ Vm
                 U = B @ Ct
                 norms = np.linalg.norm(U, axis=0)
                 norms[norms == 0] = 1.0
                 dQ, dV = self._lift_derivative(x0, U / norms)
                 JQ, JV, (q, v, w) = self._fd(q, v, w, tt, n, dQ, dV)
                 Vm = st.disk_state(JQ, JV).T * norms  # (6, k)
-            else:
-                U = B
-                if normal:
-                    # the two directions orthogonal to the physical tangent space
-                    Nb = np.linalg.qr(B, mode="complete")[0][:, 4:]
-                    U = np.concatenate([B, Nb], axis=1)
-                dQ, dV = self._lift_derivative(x0, U)
-                JQ, JV, (q, v, w) = self._fd(q, v, w, tt, n, dQ, dV)
-                JU = st.disk_state(JQ, JV).T  # (6, 4 or 6)
-                Vm = JU @ (U.T @ Vm)
-            tt += n * self.timestep
-            done += n
+                tt += n * self.timestep
+            return self._remember(q, v, w), Vm
+        U = B
+        if normal:
+            # the two directions orthogonal to the physical tangent space (first stretch only)
+            Nb = np.linalg.qr(B, mode="complete")[0][:, 4:]
+            U = np.concatenate([B, Nb], axis=1)
+        maps, (q, v, w) = self._pipeline(q, v, w, float(t), lengths, x0, U)
+        for U_s, JU in maps:
+            Vm = JU @ (U_s.T @ Vm)
         return self._remember(q, v, w), Vm
+
+    def _pipeline(self, q: np.ndarray, v: np.ndarray, w: np.ndarray | None, t: float,
+                  lengths: list[int], x0: np.ndarray, U0: np.ndarray):
+        """The finite-difference maps of consecutive stretches, run on the pool as their starts are known.
+
+        Stretch s runs its nominal and its perturbed runs from the nominal state at its start (the
+        perturbed runs need nothing of the earlier stretches' perturbed ones), along U0 (6, m) for
+        the first stretch and the physical basis at its start for the later ones. The nominal runs
+        go first and the perturbed ones fill the threads (:func:`schedule`): with 2 threads and 2
+        stretches the wall time is 2.5 runs instead of 3 of one batch of 5. Returns the maps
+        ``[(U_s (6, m_s), J U_s (6, m_s))]`` and the final nominal (qpos, qvel, warmstart).
+        The numbers do not depend on the threads (each run resets its MjData).
+        """
+        eng = self._engine
+        nseg = len(lengths)
+        times = [t + self.timestep * float(sum(lengths[:s])) for s in range(nseg)]
+        starts: list = [None] * nseg  # (Q, V, shift, U, warm) of each stretch
+        ends: list = [None] * nseg
+        ready = [threading.Event() for _ in range(nseg)]
+        failed = threading.Event()
+
+        def prep(s: int, qs: np.ndarray, vs: np.ndarray, ws: np.ndarray | None, xs: np.ndarray,
+                 U: np.ndarray) -> None:
+            dQ, dV = self._lift_derivative(xs, U)
+            Q, V, shift = self._fd_starts(qs, vs, dQ, dV)
+            starts[s] = (Q, V, shift, U, np.zeros(eng.nv) if ws is None else ws,
+                         np.empty((Q.shape[0], st.NQ)), np.empty((Q.shape[0], st.NQ)))
+            ready[s].set()
+
+        prep(0, q, v, w, x0, U0)
+        # runs per stretch: the first along U0 (4 or 6 directions), the later ones along the basis
+        runs = [starts[0][0].shape[0]] + [self.fd_runs] * (nseg - 1)
+        lists = schedule(lengths, runs, eng.threads)
+
+        def task(i: int, job: tuple[int, int]) -> None:
+            try:
+                s, j = job
+                ready[s].wait()
+                if failed.is_set():
+                    return
+                Q, V, shift, _U, ws, Qo, Vo = starts[s]
+                j = Q.shape[0] - 1 if j < 0 else j
+                Qo[j], Vo[j], wj = eng.run1(i, Q[j], V[j], ws, times[s], lengths[s])
+                if j == Q.shape[0] - 1:  # the nominal: the next stretch can start
+                    eng._check_gap(Qo[j], times[s], times[s] + lengths[s] * self.timestep)
+                    q1 = Qo[j] + shift if self.fd_scheme == "forward" and shift.any() else Qo[j]
+                    ends[s] = (q1, Vo[j].copy(), wj)
+                    if s + 1 < nseg:
+                        xs = st.disk_state(q1, Vo[j])
+                        prep(s + 1, q1, Vo[j].copy(), wj, xs, self._basis(xs))
+            except BaseException:
+                failed.set()  # wake and stop the other threads (no one waits for a stretch forever)
+                for e in ready:
+                    e.set()
+                raise
+
+        eng.run_lists(lists, task)
+        maps = []
+        for s in range(nseg):
+            Q, _V, shift, U, _ws, Qo, Vo = starts[s]
+            JQ, JV, _q1 = self._fd_finish(Qo, Vo, U.shape[1], shift)
+            maps.append((U, st.disk_state(JQ, JV).T))
+            eng.steps_taken += lengths[s] * Q.shape[0]
+        return maps, ends[-1]
 
     def observe(self, X, t=None) -> dict[str, np.ndarray]:
         """Observables of states X (m, 6) (or (6,)).

@@ -63,7 +63,9 @@ def test_jitcode_symbolic_rhs_and_its_tangent_equations(bench_peers, jitcode, ke
 
 @pytest.mark.parametrize("key", CASES)
 def test_jitcode_compiled_rhs(bench_peers, c_compiler, key):
-    """The C code jitcode compiles (-O3 -ffast-math; with CSE when sympy is there, as the bench does)
+    """The C code of jitcode equals the project's field and Jacobian.
+
+    The C code jitcode compiles (-O3 -ffast-math; with CSE when sympy is there, as the bench does)
     agrees to round-off too (about a second each).
     """
     s, mu, nu = _system(bench_peers, key)

@@ -34,8 +34,16 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from linkage import geometry as geo
-from linkage.registry import SYSTEMS, make_system
+from linkage.electronic import INSTALL_HINT, have_ngspice
+from linkage.registry import SYSTEMS as ALL_SYSTEMS
+from linkage.registry import make_system
 
+#: The electronic twin runs one ngspice process per call (~0.1 s each, too slow for hundreds of
+#: draws): its input checks are tested in tests/linkage/electronic/test_electronic_system.py, and
+#: here only the refusals that come before any run (huge step counts), where ngspice is installed.
+SPICE = "circuit-spice"
+SYSTEMS = tuple(n for n in ALL_SYSTEMS if n != SPICE)
+WITH_SPICE = (*SYSTEMS, pytest.param(SPICE, marks=pytest.mark.skipif(not have_ngspice(), reason=INSTALL_HINT)))
 REDUCED = tuple(n for n in SYSTEMS if n != "twin")
 #: The keywords each system takes (README "The systems", docs/systems.md, docs/twin.md).
 APPLIES = {
@@ -260,7 +268,7 @@ def test_advance_twin(x, t, dt, n):
     check_advance("twin", x, t, dt, n)
 
 
-@pytest.mark.parametrize("name", SYSTEMS)
+@pytest.mark.parametrize("name", WITH_SPICE)
 @pytest.mark.parametrize("n", [2**63, 10**30, 10**400])
 def test_huge_step_count_refused_fast(name, n):
     """A step count beyond int64 is refused at once, naming nsteps.

@@ -20,8 +20,14 @@ def test_laws_have_unique_codes_and_a_default_gain():
 
 def test_systems_and_their_states():
     assert catalog.SYSTEMS == tuple(catalog.SYSTEM_INFO)
-    assert all(info.name == n and len(info.state) in (6, 7) for n, info in catalog.SYSTEM_INFO.items())
+    assert all(info.name == n and len(info.state) in (6, 7) for n, info in catalog.SYSTEM_INFO.items()
+               if n != "circuit-spice")
+    # the electronic twin: the state of (27) and the demodulator's six outputs
+    spice = catalog.SYSTEM_INFO["circuit-spice"].state
+    assert spice[:7] == catalog.SYSTEM_INFO["circuit"].state and len(spice) == 13
     assert set(catalog.CONSTRAINED_SYSTEMS) <= set(catalog.REDUCED_SYSTEMS)
+    assert set(catalog.TWIN_SYSTEMS).isdisjoint(catalog.REDUCED_SYSTEMS)
+    assert set(catalog.NO_TANGENT_SYSTEMS) <= set(catalog.SYSTEMS)
     assert "massive" in catalog.REDUCED_SYSTEMS and "massive" in catalog.CONSTRAINED_SYSTEMS
 
 

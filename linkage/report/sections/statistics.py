@@ -187,13 +187,24 @@ def lyapunov_vs_mu(ctx: Context) -> Section:
         tw = T.lyapunov(ctx, "lyap_twin_geodesic", "twin", {"torque": "none", "W": C.W_GEODESIC},
                         T=r.twin_lyap_T, transient=0.0, ortho_time=r.ortho_time, dt=TWIN_DT)
         kt = tw["exponents"][0] / math.sqrt(C.W_GEODESIC)
+        # the zero exponents' finite-T bias: a perturbation of the energy grows linearly (the
+        # shear of a conservative flow), |v| ~ t, so over [t0, t0 + T] it reads ln(1 + T/t0)/T
+        t0 = tw.get("tangent_transient", math.nan)  # (absent from a cache of an older version)
+        bias = math.log1p(tw["T"] / t0) / tw["T"] if t0 > 0 else math.nan  # (NaN: not drawn)
+        z = [(tw["exponents"][i] - sg * bias) / tw["stderr"][i] for i, sg in ((1, 1), (2, -1))]
         it.numbers["twin_geodesic"] = {**_lyap_nums(tw), "kappa": kt,
-                                       "kappa_err": tw["stderr"][0] / math.sqrt(C.W_GEODESIC)}
+                                       "kappa_err": tw["stderr"][0] / math.sqrt(C.W_GEODESIC),
+                                       "shear_bias": bias, "tangent_transient": t0,
+                                       "zero_z_after_bias": z}
         groups.insert(1, ("twin, no torque, W = 0.3", [lw, 0, 0, -lw], list(tw["exponents"]),
-                          list(tw["stderr"])))
+                          list(tw["stderr"]), bias))
         it.rows.append(Row("twin: κ = λ1/√W (no torque, r = 0.1)", "0.70 (r → 0, massless rods)",
                            fmt(kt, it.numbers["twin_geodesic"]["kappa_err"]),
                            f"exponents {', '.join(fmt(x) for x in tw['exponents'])}; T = {r.twin_lyap_T:g}"))
+        it.rows.append(Row("twin: Λ2, Λ3 minus the finite-T shear bias ±ln(1 + T/t0)/T",
+                           "0, 0", ", ".join(fmt(x) for x in z) + " σ",
+                           f"bias {fmt(bias)} (T = {tw['T']:g}, tangent transient t0 = {t0:g}); "
+                           f"raw {', '.join(fmt(tw['exponents'][i], tw['stderr'][i]) for i in (1, 2))}"))
     except Exception as exc:
         twin_failed(it, "Lyapunov spectrum", exc)
     it.figures.append(ctx.fig(F.bars_figure(groups, ctx.fig_dir, "lyap_stated",

@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 from linkage.cli.main import main
+from linkage.compare.convergence import STUDIES
 
 
 def test_compare_json_out_and_resume(tmp_path, capsys):
@@ -16,7 +17,8 @@ def test_compare_json_out_and_resume(tmp_path, capsys):
     assert main(argv) == 0
     first = json.loads(capsys.readouterr().out)
     assert first["case"] == {"torque": "self", "mu": 0.06, "nu": 1.5}
-    assert set(first["convergence"]) == {"solref", "rod_mass", "timestep", "timestep_tied", "r"}
+    assert set(first["convergence"]) == set(STUDIES) >= {"solref", "solref_calibrated", "rod_mass", "timestep",
+                                                         "timestep_tied", "r"}
     assert first["cache"]["misses"] > 0
     assert (out / "summary.md").is_file() and (out / "compare_convergence.png").is_file()
     # the summary shows the two figures these parts write, and names none that were not written

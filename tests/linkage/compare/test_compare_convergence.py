@@ -1,4 +1,4 @@
-"""Convergence orders on a short horizon: twin -> exact in solref, rod mass and step; exact -> hinge in r."""
+"""Convergence orders on a short horizon: twin -> massive in solref and step, twin -> exact in rod mass, exact -> hinge in r."""
 
 from __future__ import annotations
 
@@ -30,9 +30,24 @@ def test_twin_converges_to_exact_at_first_order_in_rod_mass(x_hinge):
     assert np.all(np.diff(c["error"]) < 0)
 
 
-def test_twin_converges_to_exact_at_second_order_in_solref(x_hinge):
-    c = convergence_study("solref", "self", 0.06, 1.5, x_hinge, values=(0.04, 0.02, 0.01), T=10.0)
-    assert c["fit"]["order"] == pytest.approx(2.0, abs=0.25)
+def test_twin_converges_to_massive_at_second_order_in_solref_and_the_leak_dominates(x_hinge):
+    """Twin -> massive in solref: the leak and the compliance are both O(tau^2), the leak dominant.
+
+    Against the model with the twin's rods the rod-mass floor is gone: the leak through MuJoCo's
+    regulariser and the calibrated closure's compliance are both O(tau^2) (measured 2.00 over
+    tau = 0.08 .. 0.00125), the leak ~6700x larger (measured, law (18) mu = 0.06).
+    """
+    ship = convergence_study("solref", "self", 0.06, 1.5, x_hinge, values=(0.02, 0.01), T=5.0)
+    cal = convergence_study("solref_calibrated", "self", 0.06, 1.5, x_hinge, values=(0.02, 0.01), T=5.0)
+    assert ship["reference"] == cal["reference"] == "massive r=0.1"
+    for c in (ship, cal):
+        assert c["fit"]["order"] == pytest.approx(2.0, abs=0.05), c["fit"]
+    assert np.all(ship["error"] > 1e3 * cal["error"])
+
+
+def test_tied_timestep_converges_to_massive_at_second_order(x_hinge):
+    c = convergence_study("timestep_tied", "self", 0.06, 1.5, x_hinge, values=(0.01, 0.005, 0.0025), T=10.0)
+    assert c["fit"]["order"] == pytest.approx(2.0, abs=0.05), c["fit"]
 
 
 def test_twin_step_is_fourth_order_at_fixed_solref(x_hinge):

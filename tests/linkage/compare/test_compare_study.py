@@ -13,6 +13,7 @@ def test_quick_study_self_law(tmp_path):
     for name, o in res["verdicts"]["orders"].items():
         assert o["ok"], (name, o)
     assert res["comparisons"]["twin r=0.1 vs exact r=0.1"]["agree"]
+    assert res["comparisons"]["twin r=0.1 vs massive r=0.1"]["agree"]   # the fourth model (measured: all agree)
     m = res["models"]
     # the twin tracks the exact model at its r far better than the error bars of the statistics
     assert abs(m["twin r=0.1"]["lambda1"]["value"] - m["exact r=0.1"]["lambda1"]["value"]) < \
@@ -38,3 +39,35 @@ def test_quick_study_self_law(tmp_path):
     for tau, res_c in zip(c["tau"], c["residual_G_rms"]):
         res_d = d["residual_G_rms"][d["tau"].index(tau)]
         assert res_c < 1e-2 * res_d
+
+
+
+def test_the_massive_column_explains_the_twin_exact_gap_and_enters_every_pair():
+    """The fourth model: massive (the twin's rods) beside twin, exact and hinge.
+
+    From the same start the twin follows massive far more closely than either follows exact: over
+    5 time units twin-massive (the engine) is below 5 % of massive-exact (the rods' inertia, which
+    is then the whole twin-exact gap to 5 %). The statistics compare every model with the hinge and,
+    at each r of the twin, twin-massive, massive-exact and twin-exact (the quick study runs them:
+    tests marked slow, docs/compare.md).
+    """
+    import numpy as np
+
+    from linkage.compare.common import label, spec
+    from linkage.compare.study import PRESETS, _pairs, _specs, run_case
+
+    res = run_case("self", 0.06, 1.5, preset="smoke", parts=("trajectory",))
+    d = res["trajectory"]["distance"]
+    engine, rods, gap = (d["twin r=0.1 vs massive r=0.1"], d["massive r=0.1 vs exact r=0.1"],
+                         d["twin r=0.1 vs exact r=0.1"])
+    late = slice(len(engine) // 2, None)
+    assert np.all(engine[late] < 0.05 * rods[late])
+    np.testing.assert_allclose(gap[late], rods[late], rtol=0.05)
+    p = PRESETS["quick"]
+    labels = [label(s) for s in _specs(p)]
+    assert {"massive r=0.1", "massive r=0.05"} <= set(labels)
+    pairs = _pairs(p, labels)
+    for r in p.twin_r:
+        tw, ms, ex = (label(spec(m, r=r)) for m in ("twin", "massive", "exact"))
+        assert {(tw, ms), (ms, ex), (tw, ex), (ms, "hinge"), (tw, "hinge"), (ex, "hinge")} <= set(pairs)
+    assert len(pairs) == len(set(pairs)) == (len(labels) - 1) + 3 * len(p.twin_r)

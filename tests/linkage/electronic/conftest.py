@@ -1,13 +1,8 @@
-"""Fixtures of the electronic twin's tests: ngspice or a skip with the one line that says how to install it."""
+"""Fixtures of the electronic twin's tests (the mark ``requires_ngspice`` is in spice_helpers.py)."""
 
 from __future__ import annotations
 
 import pytest
-
-from linkage.electronic import INSTALL_HINT, have_ngspice
-
-#: Marks a test that runs ngspice; without it the test is skipped with the install hint.
-requires_ngspice = pytest.mark.skipif(not have_ngspice(), reason=INSTALL_HINT)
 
 
 @pytest.fixture(scope="session")

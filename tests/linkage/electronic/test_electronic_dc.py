@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import requires_ngspice
+from spice_helpers import requires_ngspice
 
 from linkage.electronic.dc import dc_check, dc_sweep, fit_cubic
 

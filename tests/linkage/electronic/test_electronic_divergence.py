@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import requires_ngspice
+from spice_helpers import requires_ngspice
 
 import analysis
 from linkage.electronic import largest_exponent

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import requires_ngspice
+from spice_helpers import requires_ngspice
 
 from linkage.electronic.statistics import statistics_comparison
 
@@ -39,8 +39,9 @@ def test_a_short_run_agrees_with_27():
 
 @pytest.mark.slow
 def test_the_long_runs_agree_with_27():
-    """8 x 5000 tau of ngspice (~2-4 min on 2 cores) against 8 x 20000 tau of (27), the orbits as
-    blocks: every statistic within 3.5 sigma, the G histograms within chi^2 per bin < 2.
+    """8 x 5000 tau of ngspice (~2-4 min on 2 cores) against 8 x 20000 tau of (27), the orbits as blocks.
+
+    Every statistic within 3.5 sigma, the G histograms within chi^2 per bin < 2.
     """
     r = statistics_comparison(T_spice=5000.0, T_27=20000.0, chains=8, nseg=8)
     z = r["comparison"]["z"]

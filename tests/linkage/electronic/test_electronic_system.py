@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import requires_ngspice
+from spice_helpers import requires_ngspice
 
 import analysis
 from linkage.electronic import (
@@ -51,7 +51,10 @@ def test_the_mu_keyword_sets_r1(spice):
     with pytest.raises(TypeError, match="give one or the other"):
         make_circuit_spice(mu=0.3, R1=2500)
     with pytest.raises(TypeError, match="unknown parameter"):
-        make_circuit_spice(r=0.1)
+        make_circuit_spice(RX=0.1)
+    for key in ("r", "torque", "W", "regularizer"):  # the other systems' keywords, by name
+        with pytest.raises(TypeError, match=f"does not take {key}"):
+            make_circuit_spice(**{key: 0.1})
     with pytest.raises(ValueError, match="opamp"):
         make_circuit_spice(opamp="741")
     with pytest.raises(ValueError, match="tmax"):
@@ -105,6 +108,15 @@ def test_bad_states_and_steps_are_refused(spice):
         spice.advance(np.full(13, np.nan), 0.0, 0.05, 1)
     with pytest.raises(ValueError, match="dt"):
         spice.advance(spice.initial_state(0), 0.0, -1.0, 1)
+    # a run too long for one process is refused before it starts (it used to overflow the timeout)
+    x = spice.initial_state(0)
+    for dt, n in ((1e6, 1), (0.05, 10**12), (1e300, 1)):
+        with pytest.raises(ValueError, match="split the run"):
+            spice.advance(x, 0.0, dt, n)
+    with pytest.raises(ValueError, match="nsamples"):
+        spice.trajectory(x, 0.0, 1e-6, 10**6, 1)
+    with pytest.raises(ValueError, match=r"\bt\b"):
+        spice.advance(x, float("nan"), 0.05, 1)
 
 
 def test_a_rejected_netlist_is_a_clear_error():

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import requires_ngspice
+from spice_helpers import requires_ngspice
 
 from linkage.electronic import Generator
 from linkage.electronic.convergence import (

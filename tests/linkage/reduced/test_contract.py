@@ -96,7 +96,9 @@ def test_the_toy_advances_and_its_tangent_map_is_the_derivative_of_advance(toy):
 
 
 def test_the_toys_lyapunov_spectrum_has_the_properties_of_its_flow(toy):
-    """Without torque the field is divergence-free and Hamiltonian: the six exponents sum to zero
+    """The toy system's exponents: Hamiltonian pairs, or Liouville's sum.
+
+    Without torque the field is divergence-free and Hamiltonian: the six exponents sum to zero
     and come in pairs +-lambda; with a law their sum is the mean divergence (Liouville).
     """
     s = make_system(TOY, torque="none", W=1.0)

@@ -18,7 +18,9 @@ def test_the_tables_equal_scipys_where_scipy_has_them():
 
 
 def test_the_tables_are_an_explicit_pair_of_order_8_with_two_error_estimators():
-    """Explicit (A strictly lower triangular), consistent (rows of A sum to c), and B integrates
+    """The DOP853 tables satisfy the order conditions.
+
+    Explicit (A strictly lower triangular), consistent (rows of A sum to c), and B integrates
     t^k exactly up to k = 7 (the quadrature conditions of order 8); the estimators are
     differences of solutions, so their weights sum to zero.
     """

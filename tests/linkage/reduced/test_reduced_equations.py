@@ -26,7 +26,9 @@ def _surface_states(s, n=5, speed=0.4, seed=11):
 
 @pytest.mark.parametrize("torque", ["none", "energy", "self"])
 def test_multiplier_is_the_one_a_finite_difference_of_G_demands(torque):
-    """Along theta(t) = theta + w t + a t^2 / 2, G_ddot(lambda) = G_ddot(0) + lambda S: the demanded
+    """The hinge multiplier is the one that keeps G_ddot = 0.
+
+    Along theta(t) = theta + w t + a t^2 / 2, G_ddot(lambda) = G_ddot(0) + lambda S: the demanded
     multiplier is -G_ddot(0) / S, both measured by central differences in t.
     """
     s = make_reduced("hinge", torque=torque)
@@ -119,7 +121,9 @@ def test_geodesic_time_step_scales_with_the_energy():
 
 
 def test_potential_force_is_minus_the_gradient_of_half_G_squared():
-    """Erratum 5: with torque 'none' the total energy W + G^2 / 2 is conserved (the printed sign
+    """Erratum 5: the potential model conserves W + G^2 / 2.
+
+    Erratum 5: with torque 'none' the total energy W + G^2 / 2 is conserved (the printed sign
     would conserve W - G^2 / 2 instead).
     """
     s = make_reduced("potential", torque="none", W=0.3)
@@ -186,7 +190,9 @@ def test_uniform_rotation_is_an_exact_solution(name, kw):
 
 
 def test_counter_rotating_order_is_not_a_rigid_motion_of_the_linkage():
-    """theta_k = phi + 2 pi k / 3 keeps sum cos = 0 (a hinge solution) but is not a translation of
+    """The rotation theta_k = phi + 2 pi k / 3 is off the exact closure.
+
+    theta_k = phi + 2 pi k / 3 keeps sum cos = 0 (a hinge solution) but is not a translation of
     the pin triangle: it is off the exact closure surface F = 0 (so the test above can fail).
     """
     e = make_reduced("exact", torque="none", W=0.3, r=0.2)

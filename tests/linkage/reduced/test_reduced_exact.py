@@ -12,7 +12,9 @@ from linkage.reduced import make_reduced
 
 @pytest.mark.parametrize("torque, r, R", [("self", 0.1, 1.0), ("energy", 0.3, 1.0), ("none", 0.2, 1.05)])
 def test_exact_multiplier_is_the_one_a_finite_difference_of_F_demands(torque, r, R):
-    """F_ddot(lambda) = F_ddot(0) - lambda |grad F|^2 along theta + w t + a t^2 / 2 (central
+    """The exact model's multiplier keeps F_ddot = 0.
+
+    F_ddot(lambda) = F_ddot(0) - lambda |grad F|^2 along theta + w t + a t^2 / 2 (central
     differences of linkage.geometry.closure): the demanded multiplier is F_ddot(0) / |grad F|^2.
     """
     s = make_reduced("exact", torque=torque, r=r, R=R)
@@ -52,7 +54,9 @@ def test_exact_model_without_torque_conserves_energy():
 
 
 def test_exact_model_tends_to_the_hinge_model_at_first_order_in_r():
-    """R = 1, r -> 0: F = -(r/3) sum cos theta + O(r^2). From a state on the Schwarz surface
+    """The exact model tends to the hinge model as r -> 0.
+
+    R = 1, r -> 0: F = -(r/3) sum cos theta + O(r^2). From a state on the Schwarz surface
     (projected onto F = 0), the trajectories differ at t = 5 by C r with C ~ 0.8: order 1.
     """
     h = make_reduced("geodesic", W=0.3)

@@ -99,8 +99,9 @@ def test_massless_rods_with_disk_inertia_I_are_exact_with_the_gains_divided_by_I
 
 @pytest.mark.parametrize("torque", ["self", "none"])
 def test_light_rods_tend_to_the_exact_model_linearly_in_the_rod_mass(torque):
-    """5 time units from the same state: rod_mass 1e-12 agrees with exact to round-off, and the
-    distance is proportional to m (ratio 10.000 per decade).
+    """Rod mass 1e-12 agrees with exact to round-off; the distance grows as m.
+
+    5 time units from the same state; the distance is proportional to m (ratio 10.000 per decade).
     """
     e = make_reduced("exact", torque=torque, r=0.15)
     x = e.initial_state(4)
@@ -119,8 +120,9 @@ def test_light_rods_tend_to_the_exact_model_linearly_in_the_rod_mass(torque):
 
 @pytest.mark.parametrize("torque, kw", CASES)
 def test_field_is_the_mechanism_of_six_coordinates_and_four_hinge_constraints(torque, kw):
-    """theta_ddot equals the KKT solve of the (theta, phi) formulation (torques on the disks only,
-    none on the rods), and Lambda is the sum of the hinge's axial forces on the rods, sum_k F_k . u_k.
+    """theta_ddot equals the KKT solve of the (theta, phi) formulation.
+
+    Torques on the disks only, none on the rods; and Lambda is the sum of the hinge's axial forces on the rods, sum_k F_k . u_k.
     """
     s = make_massive(torque=torque, **kw)
     for seed in range(3):
@@ -136,7 +138,9 @@ def test_field_is_the_mechanism_of_six_coordinates_and_four_hinge_constraints(to
 
 @pytest.mark.parametrize("torque, kw", CASES)
 def test_multiplier_is_the_one_a_finite_difference_of_F_demands(torque, kw):
-    """Along theta + w t + a t^2 / 2, F_ddot by central differences of linkage.geometry.closure: the
+    """Lambda is the multiplier that central differences of F demand.
+
+    Along theta + w t + a t^2 / 2, F_ddot by central differences of linkage.geometry.closure: the
     unconstrained acceleration a_u = M^-1 (Q - c) gives F_ddot(a_u) = Lambda g . M^-1 g; with
     the field's theta_ddot, F_ddot = 0.
     """
@@ -182,7 +186,9 @@ def test_energy_is_the_mechanism_kinetic_energy_and_the_rods_share_is_of_order_m
 
 
 def test_energy_without_torque_is_conserved_at_fourth_order_in_the_step():
-    """Largest relative error of the total energy over 20 time units: 6.7e-8, 3.8e-9, 2.4e-10,
+    """Total energy without torque is conserved at fourth order in the step.
+
+    Largest relative error of the total energy over 20 time units: 6.7e-8, 3.8e-9, 2.4e-10,
     1.6e-11 at dt = 0.08 ... 0.01 (rod mass 0.01, r = 0.2): slope 4.0.
     """
     s = make_massive(torque="none", W=0.3, r=0.2)
@@ -199,8 +205,9 @@ def test_energy_without_torque_is_conserved_at_fourth_order_in_the_step():
 
 @pytest.mark.parametrize("torque", ["self", "energy"])
 def test_torque_laws_act_on_the_disks_only_energy_balance(torque):
-    """dW/dt = sum_k M_k theta_dot_k for the total energy (rods included), integrated over 5 time
-    units; the disks' energy alone does not balance (the rods' share moves).
+    """dW/dt = sum_k M_k theta_dot_k for the total energy (rods included).
+
+    Integrated over 5 time units; the disks' energy alone does not balance (the rods' share moves).
     """
     s = make_massive(torque=torque, rod_mass=0.05, r=0.2)
     x0 = _moving(s, 3, 0.35)
@@ -235,7 +242,9 @@ def _omega(s, x, V):
 
 @pytest.mark.parametrize("m", [0.01, 0.5])
 def test_flow_without_torque_preserves_phase_volume_on_the_physical_space(m):
-    """The tangent map over 10 time units keeps the canonical 2-form of (theta, p = M w) on the
+    """Without torque the flow preserves phase volume on the physical space.
+
+    The tangent map over 10 time units keeps the canonical 2-form of (theta, p = M w) on the
     physical space (Liouville), so its log-determinant in orthonormal physical bases is the
     boundary term (log det Omega(B0) - log det Omega(B1)) / 2 (measured to 5e-11 .. 1.3e-10).
     """

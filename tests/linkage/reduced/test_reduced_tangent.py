@@ -19,7 +19,9 @@ def _fd_flow(s, x, t, dt, n, h=1e-6):
 
 
 def test_tangent_map_is_the_derivative_of_the_flow(system):
-    """advance_tangent's V equals central differences of advance (including, for the constrained
+    """advance_tangent equals central differences of advance.
+
+    advance_tangent's V equals central differences of advance (including, for the constrained
     systems, the projection: off-surface perturbations are projected back first).
     """
     x = lively_state(system)
@@ -66,7 +68,9 @@ def test_jacobian_and_divergence_against_finite_differences(system):
 
 @pytest.mark.parametrize("torque", ["none", "energy", "self"])
 def test_divergence_of_the_hinge_model_has_its_closed_form(torque):
-    """With S = sum sin^2 theta and S_dot = 2 sum sin cos w, on the surface (derivation in
+    """The divergence of the hinge model in closed form.
+
+    With S = sum sin^2 theta and S_dot = 2 sum sin cos w, on the surface (derivation in
     docs/systems.md): none: -S_dot/S; energy: 2 mu - 8 nu W - S_dot/S; self:
     3 mu - 3 nu |w|^2 - S_dot/S - sum sin^2(theta_i) (mu - 3 nu w_i^2) / S.
     """
@@ -102,7 +106,9 @@ def test_mean_divergence_is_the_sum_of_the_physical_exponents():
 
 
 def test_unprojected_tangent_along_the_projected_orbit_keeps_the_two_neutral_directions():
-    """project_tangent=False: the variational RK4 step without the projection's linearisation,
+    """project_tangent=False: the unprojected variational step.
+
+    project_tangent=False: the variational RK4 step without the projection's linearisation,
     along the projected orbit; it agrees with the unprojected system to the residual level.
     """
     s = make_reduced("hinge", torque="energy", project_tangent=False)
@@ -120,18 +126,74 @@ def test_compiled_benettin_loop_equals_advance_tangent_and_qr(name):
     s = make_reduced(name)
     x = lively_state(s)
     V0 = s.tangent_basis(x)  # physical frame (k = 4 for the hinge, 6 for the potential model)
-    x1, Q, logR = s.tangent_qr(x, 0.0, 0.02, 10, 30, V0)
+    x1, Q, R, div = s.tangent_qr(x, 0.0, 0.02, 10, 30, V0)
     y, W = x, V0
-    ref = []
+    ref, refR, refd = [], [], []
     for i in range(30):
         y, W = s.advance_tangent(y, 0.2 * i, 0.02, 10, W)
         q, r = np.linalg.qr(W)
         sg = np.where(np.diag(r) < 0, -1.0, 1.0)
         W = q * sg
+        refR.append(sg[:, None] * r)
         ref.append(np.log(np.abs(np.diag(r))))
+        refd.append(s.divergence(y))
     np.testing.assert_allclose(x1, y, atol=1e-13)
     np.testing.assert_allclose(Q, W, atol=1e-12)
-    np.testing.assert_allclose(logR, np.array(ref), atol=1e-12)
+    np.testing.assert_allclose(np.log(np.diagonal(R, axis1=1, axis2=2)), np.array(ref), atol=1e-12)
+    np.testing.assert_allclose(R, np.array(refR), atol=1e-11)   # the whole triangle, V = Q R
+    np.testing.assert_allclose(div, refd, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(Q.T @ Q, np.eye(Q.shape[1]), atol=1e-14)
     with pytest.raises(ValueError, match="nintervals"):
         s.tangent_qr(x, 0.0, 0.02, 10, 0, V0)
+    with pytest.raises(TypeError, match="physical"):
+        s.tangent_qr(x, 0.0, 0.02, 10, 1, V0, physical=1)
+
+
+def test_compiled_orthogonal_projection_equals_tangent_basis():
+    """physical=True is the orthogonal projection onto the tangent basis.
+
+    physical=True projects orthogonally onto span(tangent_basis): B B^T V, here for vectors off it
+    (project_tangent=False keeps the unprojected RK4 tangent map).
+    """
+    s = make_reduced("hinge", project_tangent=False)
+    x = lively_state(s)
+    V0 = np.random.default_rng(3).standard_normal((6, 4))
+    x1, Q, R, _ = s.tangent_qr(x, 0.0, 0.02, 10, 1, V0, physical=True)
+    _y, W = s.advance_tangent(x, 0.0, 0.02, 10, V0)
+    B = s.tangent_basis(x1)
+    q, r = np.linalg.qr(B.T @ W)
+    sg = np.where(np.diag(r) < 0, -1.0, 1.0)
+    np.testing.assert_allclose(Q, B @ (q * sg), atol=1e-11)
+    np.testing.assert_allclose(R[0], sg[:, None] * r, atol=1e-11)
+
+
+@pytest.mark.parametrize("name", ["potential", "hinge"])
+def test_dop853_step_is_eighth_order_and_its_tangent_is_the_maps_jacobian(name):
+    """The fixed-step DOP853 step: 8th order, and its tangent is the map's Jacobian.
+
+    Fixed-step DOP853 (scheme="dop853"): the error over 4 time units falls ~2^8 per halving of dt
+    (against the adaptive DOP853 at rtol 1e-13), and its tangent map equals central differences of
+    the same fixed-step map (not of the flow: the map's own Jacobian, to the differences' 1e-8).
+    """
+    s = make_reduced(name, mu=0.2, nu=1.5) if name == "potential" else make_reduced(name)
+    x = lively_state(s)
+    ref = s.solve(x, [4.0], rtol=1e-13, atol=1e-13)[0][0]
+    V0 = s.tangent_basis(x)
+    errs = []
+    for n in (4, 8):  # dt = 1, 0.5: errors 1e-7..1e-12, far above the reference's 1e-13
+        x1 = s.tangent_qr(x, 0.0, 4.0 / n, n, 1, V0, scheme="dop853")[0]
+        errs.append(np.max(np.abs(wrap(x1 - ref))))
+    assert errs[1] < 1e-8
+    assert 2 ** 6.5 < errs[0] / errs[1] < 2 ** 9.5, errs
+    dt, n, h = 0.1, 20, 1e-6
+    k = V0.shape[1]
+    x1, Q, R, _ = s.tangent_qr(x, 0.0, dt, n, 1, V0, scheme="dop853")
+    M = Q @ R[0]  # the map applied to V0
+    fd = np.empty_like(M)
+    for j in range(k):
+        p_ = s.tangent_qr(x + h * V0[:, j], 0.0, dt, n, 1, V0[:, :1], scheme="dop853")[0]
+        m_ = s.tangent_qr(x - h * V0[:, j], 0.0, dt, n, 1, V0[:, :1], scheme="dop853")[0]
+        fd[:, j] = wrap(p_ - m_) / (2 * h)
+    np.testing.assert_allclose(M, fd, atol=1e-7 * max(1.0, np.abs(M).max()))
+    with pytest.raises(ValueError, match="scheme"):
+        s.tangent_qr(x, 0.0, dt, n, 1, V0, scheme="rk8")

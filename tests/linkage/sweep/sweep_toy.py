@@ -70,9 +70,11 @@ class Oscillator:
 
 
 def make_system(name: str, **params):
-    """Factory in the shape of ``linkage.registry.make_system``: the oscillator whatever ``name``
-    (so the CLI's ``--system`` choices pass); logs each computation of a point (its initial state;
-    not a mere build, as the CLI's check of the grid's corners does) to $SWEEP_TOY_LOG.
+    """Factory in the shape of ``linkage.registry.make_system``: the oscillator whatever ``name``.
+
+    Any ``name`` gives it, so the CLI's ``--system`` choices pass. Logs each computation of a
+    point (its initial state; not a mere build, as the CLI's check of the grid's corners does) to
+    $SWEEP_TOY_LOG.
     """
     system = Oscillator(**params)
     system.log_key = ",".join(f"{k}={v!r}" for k, v in sorted(params.items()))

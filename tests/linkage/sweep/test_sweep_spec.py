@@ -56,7 +56,7 @@ def test_grid_of_two_parameters():
     assert pts[1].key == point_key({"mu": 0.1, "nu": 1.5}) == "mu=0.1,nu=1.5"
     assert len({p.key for p in pts}) == 6
     assert SweepSpec.from_dict(s.to_dict()) == s
-    assert s.settings["ortho_every"] == 10 and s.settings["blocks"] == 10
+    assert s.settings["ortho_every"] is None and s.settings["blocks"] == 10  # None: the system's
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -77,3 +77,18 @@ def test_bad_spec_raises(kwargs, match):
     base = {"system": "hinge", "quantity": "energy", "params": ("mu",), "values": ((0.1, 0.2),)}
     with pytest.raises(ValueError, match=match):
         SweepSpec(**{**base, **kwargs})
+
+
+def test_ortho_every_default_is_the_systems_qr_interval_in_time():
+    """ortho_every = None resolves to max(10, round(ortho_time / dt)): 100 engine steps for the twin's 0.1."""
+    from types import SimpleNamespace
+
+    from linkage.sweep.tasks import resolved_settings
+
+    spec = SweepSpec("hinge", "lyapunov", ("mu",), ((0.1, 0.2),), fixed={"torque": "self"})
+    twin_like = SimpleNamespace(default_dt=1e-3, ortho_time=0.1)
+    assert resolved_settings(spec, twin_like)["ortho_every"] == 100
+    assert resolved_settings(spec, SimpleNamespace(default_dt=0.02))["ortho_every"] == 10
+    given = SweepSpec("hinge", "angles", ("mu",), ((0.1,),), fixed={"torque": "self"},
+                      settings={"ortho_every": 7})
+    assert resolved_settings(given, twin_like)["ortho_every"] == 7

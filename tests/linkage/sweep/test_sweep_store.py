@@ -119,7 +119,7 @@ def test_assemble_places_each_point_and_marks_missing_ones():
             assert sel["lyapunov"].values.tolist() == recs[p.key]["data"]["lyapunov"]["values"]
         assert int(sel["point_seed"]) == p.seed
     assert "mu=0.2,nu=1.5: RuntimeError: diverged" in ds.attrs["failed_points"]
-    assert ds.attrs["fixed_torque"] == "self" and ds.attrs["setting_ortho_every"] == 10
+    assert ds.attrs["fixed_torque"] == "self" and ds.attrs["setting_ortho_every"] == "none"
     assert SweepSpec.from_dict(json.loads(ds.attrs["spec"])) == spec
     assert ds["lyapunov"].attrs["ancillary_variables"] == "lyapunov_err"
     # the order records arrive in does not matter

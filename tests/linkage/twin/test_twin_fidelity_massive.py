@@ -63,7 +63,9 @@ def _distances(X: np.ndarray, Xm: np.ndarray, kw: dict) -> dict[str, float]:
 
 
 def test_calibrated_twin_at_dt_1e_4_is_the_massive_model_to_1e_10():
-    """Law (18) on its attractor, rod mass 0.01. Measured: |d theta| 1.2e-12 (twin against exact, the
+    """Law (18) on its attractor, rod mass 0.01.
+
+    Measured: |d theta| 1.2e-12 (twin against exact, the
     rods' inertia: 4.3e-5); the tangential velocity 1.3e-12; the velocity along grad F 1.4e-8, the
     twin's own velocity-level closure defect (max |F_dot| 6.4e-10; both halve with the engine step).
     """
@@ -90,7 +92,9 @@ def test_shipped_twin_is_the_massive_model_to_2e_7():
 @pytest.mark.parametrize("kw, shipped", [(ENERGY, 2e-7), (HEAVY, 2e-7), (LIGHT, None)],
                          ids=["energy", "heavy-rods-r0.2-I0.8", "rod-mass-1e-3"])
 def test_calibrated_twin_is_the_massive_model_to_1e_10_for_other_laws_and_mechanisms(kw, shipped):
-    """Measured |d theta|, calibrated dt 1e-4 / shipped: energy law 1.2e-12 / 1.05e-7; r 0.2, rod mass
+    """Other laws and mechanisms: calibrated to 1e-10, shipped to 2e-7 where bounded.
+
+    Measured |d theta|, calibrated dt 1e-4 / shipped: energy law 1.2e-12 / 1.05e-7; r 0.2, rod mass
     0.05, radius 0.02, disk inertia 0.8: 1.5e-12 / 3.0e-9; rod mass 1e-3: 1.2e-12 / 8.6e-7 (MuJoCo's
     regulariser grows as 1 / rod mass, docs/twin.md; not bounded here).
     """
@@ -104,7 +108,9 @@ def test_calibrated_twin_is_the_massive_model_to_1e_10_for_other_laws_and_mechan
 
 @pytest.mark.slow
 def test_conservative_flow_at_W_0_3_needs_the_engine_step_5e_5():
-    """Without torque at W = 0.3 (speeds 3x those of the attractors, accelerations 10x; the flow's
+    """Without torque at W = 0.3 the engine step 5e-5 holds 1e-10.
+
+    Without torque at W = 0.3 (speeds 3x those of the attractors, accelerations 10x; the flow's
     largest exponent ~0.4-0.5 amplifies ~50x over 10 time units): measured 7.7e-10 at dt = 1e-4
     (7.0e-11 at t = 5), 6.3e-11 at dt = 5e-5.
     """
@@ -120,7 +126,9 @@ def test_conservative_flow_at_W_0_3_needs_the_engine_step_5e_5():
 
 @pytest.mark.slow
 def test_the_remaining_difference_is_the_engine_stepping_its_stiff_closure():
-    """Law (18), calibrated: at a fixed closure time constant 2e-4 the difference falls 6x when the
+    """The remaining difference is the engine stepping its stiff closure.
+
+    Law (18), calibrated: at a fixed closure time constant 2e-4 the difference falls 6x when the
     engine step halves (1.23e-12 at 1e-4, 2.0e-13 at 5e-5); at dt 1e-4 a softer closure is first
     better (7.0e-13 at 4e-4), then its compliance (~tau^2) dominates (3.1e-12 at 1e-3).
     """

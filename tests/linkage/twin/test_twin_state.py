@@ -123,3 +123,40 @@ def test_project_state_lands_on_the_surface():
     dF, rate = st.surface_defect(y, r, R)
     assert dF < 1e-13 and rate < 1e-13
     assert np.abs(y - x).max() < 1e-3
+
+
+@pytest.mark.parametrize("r", R_PIN)
+def test_compiled_basis_spans_the_numpy_references_space(r):
+    """The compiled physical_basis spans the space of the numpy reference physical_basis_np.
+
+    Equal projectors, both orthonormal; the test can fail: a basis of another state differs at O(1).
+    """
+    for seed in range(3):
+        x = _surface_state(seed, r)
+        Bc, Bn = st.physical_basis(x, r, 1.0), st.physical_basis_np(x, r, 1.0)
+        np.testing.assert_allclose(Bc.T @ Bc, np.eye(4), atol=1e-14)
+        np.testing.assert_allclose(Bc @ Bc.T, Bn @ Bn.T, atol=1e-13)
+    other = st.physical_basis(_surface_state(7, r), r, 1.0)
+    assert np.abs(other @ other.T - Bn @ Bn.T).max() > 1e-3
+
+
+@pytest.mark.parametrize("r", R_PIN)
+def test_compiled_lift_derivative_is_the_lifts_derivative(r):
+    """The compiled lift derivative along (omega, 0) is the lift's qvel (d/dt of qpos along the motion).
+
+    Along the physical basis it equals numpy central differences of lift_arrays (step 1e-5: both
+    are second order, the round-off ~1e-11).
+    """
+    x = _surface_state(4, r)
+    U = np.concatenate([x[3:], np.zeros(3)])[:, None]
+    dQ, _dV = st.lift_derivative_nb(x, U, r, 1e-5)
+    _q, v = st.lift_arrays(x[:3], x[3:], r, 1.0)
+    np.testing.assert_allclose(dQ[0], v, rtol=1e-8, atol=1e-9)
+    Bm = st.physical_basis(x, r, 1.0)
+    dQ, dV = st.lift_derivative_nb(x, Bm, r, 1e-5)
+    h = 1e-5
+    Qp, Vp = st.lift_arrays((x[:3] + h * Bm[:3].T), (x[3:] + h * Bm[3:].T), r, 1.0)
+    Qm, Vm = st.lift_arrays((x[:3] - h * Bm[:3].T), (x[3:] - h * Bm[3:].T), r, 1.0)
+    dq = np.remainder(Qp - Qm + np.pi, 2 * np.pi) - np.pi
+    np.testing.assert_allclose(dQ, dq / (2 * h), atol=1e-9)
+    np.testing.assert_allclose(dV, (Vp - Vm) / (2 * h), atol=1e-9)

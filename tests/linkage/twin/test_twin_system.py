@@ -50,8 +50,9 @@ def test_bad_keywords_are_named(kw, exc, word):
 
 
 def test_tangent_options():
-    """Forward differences by default (central for the 12-D twin), each with its own increment;
-    threads resolved from the default at first use.
+    """Forward differences by default (central for the 12-D twin), each with its own increment.
+
+    Threads resolved from the default at first use.
     """
     s, c, f = make_twin(), make_twin(fd_scheme="central", fd_eps=3e-5), make_twin(full_state=True)
     assert (s.fd_scheme, s.fd_eps, s.fd_runs) == ("forward", 1e-6, 5)
@@ -162,6 +163,18 @@ def test_instability_raises_naming_the_parameters():
     x = s.project(np.concatenate([x[:3], x[3:] * 1e4]))  # |theta_dot| = 100: far beyond the timestep
     with pytest.raises(TwinInstabilityError, match=r"unstable.*make_twin\(dt="):
         s.advance(x, 0.0, DT, 50)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_instability_in_the_tangent_map_raises_on_any_thread(threads):
+    """A run that goes unstable inside the threaded tangent map raises the same error (no hang)."""
+    s = make_twin(threads=threads)
+    x = s.initial_state(0)
+    x = s.project(np.concatenate([x[:3], x[3:] * 1e4]))
+    with pytest.raises(TwinInstabilityError, match=r"unstable"):
+        s.advance_tangent(x, 0.0, DT, 100, s.tangent_basis(x))
+    y = s.initial_state(1)  # the pool works on afterwards
+    assert np.all(np.isfinite(s.advance_tangent(y, 0.0, DT, 100, s.tangent_basis(y))[1]))
 
 
 def test_closure_failure_raises():

@@ -54,8 +54,10 @@ def _exact_flow(y: np.ndarray, n: int, h: float = DT) -> np.ndarray:
 
 
 def test_tangent_map_matches_the_exact_equations(twin, x):
-    """Light rods, stiff closure: the twin's physical tangent map is that of the exact constrained
-    ODE (massless rods, same r, R; a plain RK4 reference here, differenced along the basis).
+    """Light rods, stiff closure.
+
+    The twin's physical tangent map is that of the exact constrained ODE (massless rods, same r,
+    R; a plain RK4 reference here, differenced along the basis).
     """
     B = twin.tangent_basis(x)
     n = 300
@@ -86,9 +88,11 @@ def test_tangent_map_matches_the_reduced_exact_model(twin, x):
     ("central", 9, 3, 1e-7),   # 8 perturbed + 1 nominal; one column: 2 + 1
 ])
 def test_tangent_map_is_linear_and_cheap(x, scheme, runs, one_column, tol):
-    """Engine steps counted per step, not timed. A single column is differenced along itself, so it
-    carries its own finite-difference error (forward: O(h) ~ 1e-6 of |J| times |column| ~ 2; central
-    O(h^2) ~ 1e-8), not the basis' exactly.
+    """Engine steps counted per step, not timed.
+
+    A single column is differenced along itself, so it carries its own finite-difference error
+    (forward: O(h) ~ 1e-6 of |J| times |column| ~ 2; central O(h^2) ~ 1e-8), not the basis'
+    exactly.
     """
     twin = make_twin(torque="self", mu=0.06, nu=1.5, fd_scheme=scheme)
     assert twin.fd_runs == runs
@@ -107,8 +111,10 @@ def test_tangent_map_is_linear_and_cheap(x, scheme, runs, one_column, tol):
 
 
 def test_default_costs_at_most_five_engine_steps_per_step(twin, x):
-    """The issue's goal, counted: the default (forward) tangent map of the 4 physical columns, over a
-    QR interval of 0.1 time units as the analysis calls it, <= 5 engine steps per step.
+    """The issue's goal, counted.
+
+    The default (forward) tangent map of the 4 physical columns, over a QR interval of 0.1 time
+    units as the analysis calls it, <= 5 engine steps per step.
     """
     assert twin.fd_scheme == "forward"
     B = twin.tangent_basis(x)
@@ -122,8 +128,10 @@ def test_default_costs_at_most_five_engine_steps_per_step(twin, x):
 
 
 def _reference(system, x: np.ndarray, n: int) -> np.ndarray:
-    """The engine's own tangent map along the basis to ~1e-8: Richardson-extrapolated central differences
-    (h = 1e-4 and 5e-5: truncation O(h^4), round-off ~1e-13 / h).
+    """The engine's own tangent map along the basis to ~1e-8.
+
+    Richardson-extrapolated central differences (h = 1e-4 and 5e-5: truncation O(h^4), round-off
+    ~1e-13 / h).
     """
     old = (system.fd_scheme, system.fd_eps)
     B = system.tangent_basis(x)
@@ -140,11 +148,13 @@ def _reference(system, x: np.ndarray, n: int) -> np.ndarray:
 
 @pytest.mark.parametrize("n", [100, 1000])
 def test_forward_differences_against_central(x, n):
-    """Forward differences are O(h): error(h) ~ a h + b / h relative to |J|, a ~ 0.06-0.8 (grows with
-    the interval), b ~ 1e-13-5e-13 (the engine's round-off, amplified by the stiff closure). At the
-    default h = 1e-6 the error is <= a h + b / h ~ 1.3e-6 (measured 2e-7-9e-7 over 5 twins and
-    intervals of 0.1 and 1 time unit): bound 5e-6. Between h = 1e-4 and 1e-5 the truncation term
-    dominates and the error falls 10x (bound 7-14x).
+    """Forward differences are O(h).
+
+    The error(h) ~ a h + b / h relative to |J|, a ~ 0.06-0.8 (grows with the interval), b ~
+    1e-13-5e-13 (the engine's round-off, amplified by the stiff closure). At the default h =
+    1e-6 the error is <= a h + b / h ~ 1.3e-6 (measured 2e-7-9e-7 over 5 twins and intervals of
+    0.1 and 1 time unit): bound 5e-6. Between h = 1e-4 and 1e-5 the truncation term dominates
+    and the error falls 10x (bound 7-14x).
     """
     twin = make_twin(torque="self", mu=0.06, nu=1.5)
     x = twin.project(x)
@@ -161,10 +171,12 @@ def test_forward_differences_against_central(x, n):
 
 
 def test_forward_differences_start_from_reduced_angles(x):
-    """Angles far from [-pi, pi] (|theta| ~ 630): the perturbed and nominal runs start from the angles
-    reduced to [-pi, pi], so the error is the same as near 0 (bound 5e-6; differenced from the
-    unreduced angles it measured 3e-5, ~ulp(630) / h). The state is advance's to round-off: the
-    nominal ran from the reduced angles and was shifted back (ulp(630) ~ 1e-13, carried 100 steps).
+    """Angles far from [-pi, pi] (|theta| ~ 630).
+
+    The perturbed and nominal runs start from the angles reduced to [-pi, pi], so the error is
+    the same as near 0 (bound 5e-6; differenced from the unreduced angles it measured 3e-5,
+    ~ulp(630) / h). The state is advance's to round-off: the nominal ran from the reduced angles
+    and was shifted back (ulp(630) ~ 1e-13, carried 100 steps).
     """
     tw = make_twin()
     y = tw.project(x)
@@ -177,8 +189,9 @@ def test_forward_differences_start_from_reduced_angles(x):
 
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_tangent_state_equals_advance(x, scheme):
-    """The nominal run inside the finite differences is advance's, engine state (warmstart) included:
-    bit for bit (forward: while the angles are within [-pi, pi], as here; beyond, to round-off).
+    """The nominal run inside the finite differences is advance's, engine state (warmstart) included.
+
+    Bit for bit (forward: while the angles are within [-pi, pi], as here; beyond, to round-off).
     """
     twin = make_twin(torque="self", mu=0.06, nu=1.5, fd_scheme=scheme)
     x = twin.project(x)
@@ -201,8 +214,10 @@ def test_central_difference_step_does_not_matter(x):
 
 
 def test_threads_do_not_change_the_numbers(x):
-    """Each perturbed run has its own MjData: 1 and 3 threads give the same bits (state, map, and the
-    warmstart the next call continues from).
+    """Each perturbed run has its own MjData.
+
+    1 and 3 threads give the same bits (state, map, and the warmstart the next call continues
+    from).
     """
     a, b = make_twin(threads=1), make_twin(threads=3)
     assert (a.threads, b.threads) == (1, 3)
@@ -227,21 +242,56 @@ def test_tangent_vectors_stay_physical_and_violations_collapse(twin, x):
 
 
 def test_long_calls_compose_segments(twin, x):
-    """Longer than one finite-difference segment: the same map as two calls."""
+    """Longer than one finite-difference segment.
+
+    The same map as two calls, to the forward differences' error. The 1500-step call is cut at
+    750, the calls of 1000 and 500 at 500, 1000 and 1250 (segment_lengths); each stretch's map
+    errs by ~1e-6 of |J| (O(fd_eps)), so the two compositions differ by a few 1e-7 (measured
+    3.6e-7; bound 3e-6), while the nominal state is the same bits (a run restarted from its
+    engine state continues it exactly).
+    """
     B = twin.tangent_basis(x)
     x2, J2 = twin.advance_tangent(x, 0.0, DT, 1500, B)
     xa, Ja = twin.advance_tangent(x, 0.0, DT, 1000, B)
     Ba = twin.tangent_basis(xa)
     xb, Jb = twin.advance_tangent(xa, 1.0, DT, 500, Ba @ (Ba.T @ Ja))  # as the analysis projects
     assert np.array_equal(x2, xb)
-    np.testing.assert_allclose(J2, Jb, atol=1e-7)
+    np.testing.assert_allclose(J2, Jb, atol=3e-6)
+    assert np.abs(J2).max() > 0.5  # a map of order one (the bound is not vacuous)
+
+
+def test_stretches_and_the_two_thread_schedule():
+    """Calls are cut by their length alone.
+
+    With 2 threads the 2 stretches of 5 runs end after 2.5 runs (one batch: 3), every thread's
+    list is in start order, and no run starts before the nominal run of the stretch before it
+    has ended.
+    """
+    from linkage.twin.system import FD_SEGMENT, MIN_STRETCH, schedule, segment_lengths
+
+    assert segment_lengths(2 * MIN_STRETCH - 1) == [2 * MIN_STRETCH - 1]
+    assert segment_lengths(100) == [50, 50] and segment_lengths(101) == [51, 50]
+    assert segment_lengths(1500) == [750, 750] and len(segment_lengths(3 * FD_SEGMENT + 1)) == 4
+    lists = schedule([50, 50], [5, 5], 2)
+    assert sorted(j for lst in lists for j in lst) == sorted([(s, j) for s in (0, 1) for j in range(-1, 4)])
+    t_end, nominal_end = [], {}
+    for lst in lists:  # replay: each run starts when its thread is free and its stretch is ready
+        t = 0.0
+        for s, j in lst:
+            t = max(t, nominal_end.get(s - 1, 0.0) if s else 0.0) + 50
+            if j < 0:
+                nominal_end[s] = t
+        t_end.append(t)
+    assert max(t_end) == 250  # 2.5 runs of 100 steps
+    assert schedule([50, 50], [5, 5], 1) == [[(0, -1), (1, -1)] + [(s, j) for s in (0, 1) for j in range(4)]]
 
 
 @pytest.mark.parametrize(("given", "scheme", "absorbed", "agree"),
                          [(None, "central", 1e-6, 1e-6), ("forward", "forward", 1e-5, 1e-4)])
 def test_full_state_tangent_map(twin, x, given, scheme, absorbed, agree):
-    """The 8 absorbed violations' singular values are the map's error (their true values, ~1e-8 and
-    below after 0.2 time units, are below it). Central (the 12-D default) errs ~3e-7 of |J| here;
+    """The 8 absorbed violations' singular values are the map's error.
+
+    Their true values, ~1e-8 and below after 0.2 time units, are below it. Central (the 12-D default) errs ~3e-7 of |J| here;
     forward ~5e-5 (measured 2.6e-5 on the physical directions, 1.4e-6 on the absorbed ones):
     differenced along the stiff rod directions the truncation term is large.
     """
@@ -277,9 +327,10 @@ def _spectra(x: np.ndarray, T: float, nseg: int, schemes=SCHEMES, ortho_every: i
 
 
 def test_lyapunov_exponents_forward_equal_central(x):
-    """Forward and central differences follow the same trajectory here (the forward nominal differs
-    by round-off only once an angle leaves [-pi, pi]; over T = 10 that stays ~1e-12), so the
-    exponents differ by the tangent maps' difference alone: ~1e-6 of |J| per QR interval of 0.1,
+    """Forward and central differences follow the same trajectory here.
+
+    The forward nominal differs by round-off only once an angle leaves [-pi, pi] (over T = 10 that
+    stays ~1e-12), so the exponents differ by the tangent maps' difference alone: ~1e-6 of |J| per QR interval of 0.1,
     so |d lambda| <~ 1e-6 / 0.1 = 1e-5 (bound 2e-5; measured <= 8e-7), far inside the error bars
     (stderr ~0.04-0.07 at T = 10).
     """
@@ -291,9 +342,10 @@ def test_lyapunov_exponents_forward_equal_central(x):
 
 @pytest.mark.slow
 def test_lyapunov_exponents_forward_within_error_bars_of_central(x):
-    """T = 100: the exponents of the default (forward, QR every 0.1) within the error bars of
-    central differences with QR every 10 engine steps (the twin's setting before issue 14): their
-    difference within 2 combined standard errors.
+    """T = 100: the default's exponents within the error bars of the twin's setting before issue 14.
+
+    The default: forward differences, QR every 0.1, calls cut in two stretches; before: central
+    differences with QR every 10 engine steps. Their difference within 2 combined standard errors.
     """
     f = _spectra(x, T=100.0, nseg=5, schemes=("forward",))["forward"]
     c = _spectra(x, T=100.0, nseg=5, schemes=("central",), ortho_every=10)["central"]

@@ -1,0 +1,139 @@
+"""The study's results file (docs/results/robustness.json) and the README and docs lines written from it.
+
+The numbers the README and docs/robustness.md state are the lines :func:`readme_lines` makes from
+the results file; a test checks that the README holds every one of them, so the two cannot drift.
+Regenerate both with ``python -m linkage.robustness --preset docs --out docs/results/robustness.json``
+then ``python -m linkage.robustness.results --write`` (docs/figures/robustness_*.png; without
+``--write`` it prints the block) and ``python scripts/docnumbers.py --write``, whose generator
+``robustness`` writes :func:`block` between the markers ``<!-- numbers:robustness -->`` and
+``<!-- /numbers:robustness -->`` of the README and docs/robustness.md.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from linkage.catalog import R_PIN_DEFAULT
+from linkage.robustness.figures import loss_table, mc_table
+
+#: The results file of the docs preset, in the repository's docs folder.
+ROOT = Path(__file__).resolve().parents[2]
+RESULTS = ROOT / "docs" / "results" / "robustness.json"
+#: The markers around the generated block in README.md and docs/robustness.md.
+BEGIN, END = "<!-- numbers:robustness -->", "<!-- /numbers:robustness -->"
+
+
+def headline(data: dict[str, Any]) -> str:
+    """One sentence: the fraction of built devices that stays hyperbolic in each case, with intervals."""
+    parts = []
+    for s in data["monte_carlo"].values():
+        from linkage.robustness.tolerances import Case
+
+        c = Case(**s["case"])
+        parts.append(f"{c.label}: {s['fraction_hyperbolic'] * s['samples']:.0f} of {s['samples']} "
+                     f"({s['ci_low']:.2f}–{s['ci_high']:.2f})")
+    set_ = data["settings"]
+    return (f"Hyperbolic devices at the default tolerances (95 % Wilson intervals; preset {data['preset']}, "
+            f"T = {set_['T']:g} per device): " + "; ".join(parts) + ".")
+
+
+def budget_sentence(data: dict[str, Any]) -> str:
+    """The tolerance budget in one sentence (or that the study ran none)."""
+    bud = data.get("budget")
+    if not bud:
+        return "No tolerance budget was run at this preset."
+    f, fci = bud["budget_factor"], bud["budget_factor_ci"]
+    rows = ", ".join(f"×{r['factor']:g}: {r['fraction_hyperbolic']:.2f} ({r['ci_low']:.2f}–{r['ci_high']:.2f}, "
+                     f"N = {r['samples']})" for r in bud["rows"])
+    return (f"Tolerance budget (law (18), μ = {bud['case']['mu']:g}): hyperbolic fraction at multiples of the "
+            f"default tolerances {rows}; largest multiple with ≥ 95 % hyperbolic: "
+            f"{'none' if f is None else f'{f:g}'} (point estimate), "
+            f"{'none' if fci is None else f'{fci:g}'} (95 % lower bound).")
+
+
+def si_sentence(data: dict[str, Any]) -> str:
+    """The table-top build's motor torques and friction budget in newton-metres."""
+    parts = []
+    for key, t in data["si"].items():
+        parts.append(f"{key}: peak torque {t['peak_torque_nm'] * 1e3:.1f} mN m at {t['peak_rate_rad_s']:.2f} rad/s, "
+                     f"friction tolerance {t['friction_budget_nm'] * 1e3:.2f} mN m")
+    sc = next(iter(data["si"].values()))["scale"]
+    return (f"Table-top build (axle circle {sc['length_m']:g} m, pins {R_PIN_DEFAULT * sc['length_m'] * 100:g} cm, steel "
+            f"disks {sc['disk_radius_m'] * 100:g} cm × {sc['disk_thickness_m'] * 100:g} cm, time unit "
+            f"{sc['time_s']:g} s): " + "; ".join(parts) + ".")
+
+
+def readme_lines(data: dict[str, Any]) -> list[str]:
+    """The lines of the README's robustness section that carry numbers (each must appear verbatim)."""
+    lines = [headline(data), *mc_table(data["monte_carlo"]), *loss_table(data["one_at_a_time"])]
+    if data.get("budget"):
+        lines.append(budget_sentence(data))
+    lines.append(si_sentence(data))
+    return lines
+
+
+def check(data: dict[str, Any]) -> None:
+    """Raise ``ValueError`` if the results lack a part the lines need or hold non-finite fractions."""
+    for key in ("monte_carlo", "one_at_a_time", "si", "settings", "preset"):
+        if key not in data:
+            raise ValueError(f"the results file lacks {key!r}: regenerate it (python -m linkage.robustness)")
+    for k, s in data["monte_carlo"].items():
+        if not math.isfinite(s["fraction_hyperbolic"]):
+            raise ValueError(f"the Monte Carlo of {k} has no devices")
+
+
+def block(data: dict[str, Any]) -> str:
+    """The generated block (markdown) of the README and docs/robustness.md, markers included."""
+    lines = readme_lines(data)
+    head, mc, rest = lines[0], lines[1 : 1 + len(data["monte_carlo"]) + 2], lines[1 + len(data["monte_carlo"]) + 2 :]
+    n_loss = len(data["one_at_a_time"]["loss"]) + 2
+    loss, tail = rest[:n_loss], rest[n_loss:]
+    set_ = data["settings"]
+    parts = [BEGIN, head, "", *mc, "",
+             f"One imperfection at a time (law (18), μ = {data['one_at_a_time']['case']['mu']:g}; levels in "
+             "the family's unit; friction as a fraction of the law's peak torque, damping of μ):", "",
+             *loss, ""]
+    for t in tail:
+        parts += [t, ""]
+    parts.append(f"(Preset {data['preset']}: {data['samples']} devices per case, T = {set_['T']:g}, transient "
+                 f"{set_['transient']:g}, settle {set_['settle']:g}; the last run took {data['wall_s'] / 60:.0f} min "
+                 f"of wall time on {data['host']!s}, reusing the devices its store held, load average "
+                 f"{data['load_avg'][0]:.1f} at its end.)")
+    parts.append(END)
+    return "\n".join(parts)
+
+
+def write_figures(data: dict[str, Any], folder: Path = ROOT / "docs" / "figures") -> list[Path]:
+    """docs/robustness.md's figures from the results: the q0.1 % histogram of the first case, the families."""
+    from linkage.robustness.figures import family_curves, q001_histogram
+
+    first = next(iter(data["monte_carlo"].values()))
+    key = next((k for k in data["monte_carlo"] if k.startswith("self-mu0.06")), None)
+    mc = data["monte_carlo"][key] if key else first
+    return [q001_histogram(mc, folder / "robustness_q001.png"),
+            family_curves(data["one_at_a_time"], folder / "robustness_families.png")]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m linkage.robustness.results [--write] [FILE]``: print (or write) the lines of a results file."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    write = "--write" in argv
+    argv = [a for a in argv if a != "--write"]
+    path = Path(argv[0]) if argv else RESULTS
+    data = json.loads(path.read_text())
+    check(data)
+    if write:
+        for f in write_figures(data):
+            print(f"wrote {f}")
+        print("the text blocks: run `python scripts/docnumbers.py --write` (generator `robustness`)")
+    else:
+        print(block(data))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
