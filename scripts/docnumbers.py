@@ -117,8 +117,12 @@ def report_time() -> str:
     mins = rep["wall_s"] / 60.0
     hits = rep.get("cache", {}).get("hits", 0)
     cold = "from a cold cache" if hits == 0 else f"with {hits} results read from an earlier run's cache"
+    la = rep.get("load_avg")
+    where = (f"load average {la[0]:.1f} at its end" if la else
+             "beside the test suite on the same cores; the load was not recorded")
     return (f"The quick report of this table took {mins:.1f} min of wall time {cold} on "
-            f"{rep['cpu_count']} cores ({rep['started'][:10]}, mujoco {rep['versions'].get('mujoco', '?')}).\n")
+            f"{rep['cpu_count']} cores ({where}; {rep['started'][:10]}, mujoco "
+            f"{rep['versions'].get('mujoco', '?')}).\n")
 
 
 def report_angles() -> str:
@@ -225,7 +229,8 @@ def from_report(folder: Path) -> Path:
     res = json.loads((folder / "results.json").read_text())
     if not res.get("complete"):
         raise SystemExit(f"{folder}/results.json is from an incomplete run: rerun the report")
-    out = {k: res[k] for k in ("format", "resolution", "started", "wall_s", "cpu_count", "versions", "cache")}
+    out = {k: res.get(k) for k in ("format", "resolution", "started", "wall_s", "cpu_count", "load_avg",
+                                   "versions", "cache")}
     out["numbers"] = {k: res["numbers"][k] for k in REPORT_KEYS if k in res["numbers"]}
     name = f"report_{res['resolution']['name']}"
     RESULTS.mkdir(parents=True, exist_ok=True)

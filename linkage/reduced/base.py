@@ -35,6 +35,20 @@ class ConstraintDriftWarning(RuntimeWarning):
     """The constraint residual exceeded ``drift_tol`` (``on_drift="warn"``, projection off)."""
 
 
+def closure_tangent_basis(g: np.ndarray, H: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(6, 4) orthonormal basis of the perturbations keeping a closure F = 0 and F_dot = 0.
+
+    ``g`` (3,) is grad F, ``H`` (3, 3) its Hessian, ``v`` (3,) the velocities: the normals of the
+    two constraints are (g, 0) and (H v, g); the basis spans their orthogonal complement.
+    """
+    A = np.zeros((6, 2))
+    A[:3, 0] = g
+    A[:3, 1] = H @ v
+    A[3:, 1] = g
+    Q, _ = np.linalg.qr(A, mode="complete")
+    return np.ascontiguousarray(Q[:, 2:])
+
+
 class ReducedSystem:
     """A reduced model of the paper as an :class:`analysis.System`.
 
@@ -290,13 +304,7 @@ class ReducedSystem:
         if not self.constrained:
             return np.eye(self.dim)
         _C, _Cd, g, H, _lam = self._k_cv(a[None, :], self._p)
-        g, H = g[0], H[0]
-        A = np.zeros((6, 2))
-        A[:3, 0] = g
-        A[:3, 1] = H @ a[3:6]
-        A[3:, 1] = g
-        Q, _ = np.linalg.qr(A, mode="complete")
-        return np.ascontiguousarray(Q[:, 2:])
+        return closure_tangent_basis(g[0], H[0], a[3:6])
 
     def observe(self, X, t=None) -> dict[str, np.ndarray]:
         """Observables of states X (m, n) (or one state (n,)) at times t (m,).

@@ -16,7 +16,7 @@ import numpy as np
 from linkage import catalog
 from linkage.reduced import checks
 from linkage.reduced import massive_kernels as MK
-from linkage.reduced.base import ReducedSystem
+from linkage.reduced.base import ReducedSystem, closure_tangent_basis
 from linkage.reduced.layout import MODE_PROJECT, MODE_PROJECT_STATE, MODE_RAISE, MODE_TRACK
 from linkage.reduced.massive_dynamics import (
     NPAR,
@@ -186,13 +186,7 @@ class MassiveSystem:
         """(6, 4) orthonormal basis of the perturbations keeping F = 0 and F_dot = 0 (as ``exact``)."""
         a = self._state(x)
         _C, _Cd, g, H, _lam, _E = MK.massive_constraint_values(a[None, :], self._p)
-        g, H = g[0], H[0]
-        A = np.zeros((6, 2))
-        A[:3, 0] = g
-        A[:3, 1] = H @ a[3:6]
-        A[3:, 1] = g
-        Q, _ = np.linalg.qr(A, mode="complete")
-        return np.ascontiguousarray(Q[:, 2:])
+        return closure_tangent_basis(g[0], H[0], a[3:6])
 
     def observe(self, X, t=None) -> dict[str, np.ndarray]:
         """Observables (m,) of states X (m, 6) (or (6,)).

@@ -55,6 +55,7 @@ def results_dict(sections: list[Section], res: Resolution, *, wall_s: float, sta
     return jsonable({
         "format": FORMAT, "title": TITLE, "resolution": res.to_dict(), "started": started,
         "wall_s": wall_s, "complete": complete, "host": platform.node(), "cpu_count": os.cpu_count(),
+        "load_avg": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
         "versions": _versions(), "sections": secs, "numbers": numbers,
         "cache": None if cache is None else {"hits": len(cache.hits), "computed": len(cache.misses)},
         "sweep_points": None if sweeps is None else dict(sweeps),
