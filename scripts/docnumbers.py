@@ -26,7 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results"
 #: The files whose blocks are generated.
 DOCUMENTS = ("README.md", "docs/report.md", "docs/robustness.md", "docs/electronic.md",
-             "docs/compare.md", "docs/benchmarks.md", "docs/massive.md", "docs/systems.md")
+             "docs/compare.md", "docs/benchmarks.md", "docs/massive.md", "docs/systems.md",
+             "docs/twin.md")
 BLOCK = re.compile(r"(<!-- numbers:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /numbers:(?P=name) -->)",
                    re.S)
 #: The report's results that the docs quote (``results.json`` -> ``docs/results/report_quick.json``).
@@ -116,7 +117,7 @@ def report_time() -> str:
     rep = load("report_quick")
     mins = rep["wall_s"] / 60.0
     hits = rep.get("cache", {}).get("hits", 0)
-    cold = "from a cold cache" if hits == 0 else f"with {hits} results read from an earlier run's cache"
+    cold = "with an empty result cache" if hits == 0 else f"with {hits} results read from an earlier run's cache"
     la = rep.get("load_avg")
     where = (f"load average {la[0]:.1f} at its end" if la else
              "beside the test suite on the same cores; the load was not recorded")
@@ -185,6 +186,15 @@ def electronic_montecarlo() -> str:
         f"{data['T']:g} τ each; {failed} runs failed.)\n"
 
 
+def bench_twin() -> str:
+    """docs/twin.md's idle-machine twin Lyapunov benchmark: the output of bench_twin_lyapunov.py, verbatim."""
+    path = RESULTS / "bench_twin_lyapunov.txt"
+    if not path.is_file():
+        raise FileNotFoundError("docs/results/bench_twin_lyapunov.txt is missing: run "
+                                "`bench/bench_twin_lyapunov.py --T 5 --repeats 5 > docs/results/bench_twin_lyapunov.txt`")
+    return "```text\n" + path.read_text().strip("\n") + "\n```\n"
+
+
 #: Every generator, by block name.
 GENERATORS: dict[str, Callable[[], str]] = {
     "report-findings": report_findings,
@@ -193,6 +203,7 @@ GENERATORS: dict[str, Callable[[], str]] = {
     "bench-peers": bench_peers,
     "robustness": robustness,
     "electronic-montecarlo": electronic_montecarlo,
+    "bench-twin": bench_twin,
 }
 
 
