@@ -142,13 +142,7 @@ class CircuitSpiceSystem:
         ``theta_demod1..3`` = arg(x_k + i y_k) in (-pi, pi], ``G_demod`` = sum cos theta_demod,
         ``cos_theta_demod1``, ``demod_radius1`` = |x_1 + i y_1| (V).
         """
-        Xa = np.asarray(X, dtype=float)
-        if Xa.ndim == 1:
-            Xa = Xa[None, :]
-        if Xa.ndim != 2 or Xa.shape[1] != self.dim:
-            raise ValueError(f"X must have shape (m, {self.dim}), got shape {np.shape(X)}")
-        if not np.all(np.isfinite(Xa)):
-            raise ValueError("X must be finite")
+        Xa = checks.state_rows(X, self.dim)
         u = Xa[:, 3:6]
         th_d = np.arctan2(Xa[:, 10:13], Xa[:, 7:10])
         out = {

@@ -313,13 +313,7 @@ class ReducedSystem:
         ``cos_theta1``, ``theta_dot1``; constrained systems ``residual`` = max(|C|, |C_dot|) and
         ``Lambda`` (the multiplier); circuits ``u1`` and ``w``.
         """
-        Xa = np.asarray(X, dtype=np.float64)
-        if Xa.ndim == 1:
-            Xa = Xa[None, :]
-        if Xa.ndim != 2 or Xa.shape[1] != self.dim:
-            raise ValueError(f"X must have shape (m, {self.dim}), got shape {np.shape(X)}")
-        if not np.all(np.isfinite(Xa)):
-            raise ValueError("X must be finite")
+        Xa = checks.state_rows(X, self.dim)
         v = Xa[:, 3:6]
         out = {
             "W": 0.5 * np.einsum("ij,ij->i", v, v),

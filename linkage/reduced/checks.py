@@ -46,6 +46,18 @@ def state_array(x: Any, shapes: tuple[tuple[int, ...], ...], name: str = "x",
     return a
 
 
+def state_rows(X: Any, dim: int, name: str = "X") -> np.ndarray:
+    """States ``X`` (m, dim) (one state (dim,) becomes (1, dim)) as finite float64; else ``ValueError``."""
+    Xa = np.asarray(X, dtype=np.float64)
+    if Xa.ndim == 1:
+        Xa = Xa[None, :]
+    if Xa.ndim != 2 or Xa.shape[1] != dim:
+        raise ValueError(f"{name} must have shape (m, {dim}), got shape {np.shape(X)}")
+    if not np.all(np.isfinite(Xa)):
+        raise ValueError(f"{name} must be finite")
+    return Xa
+
+
 def real(name: str, v: Any, *, lo: float | None = None, strict: bool = False, hi: float | None = None,
          hint: str = "") -> float:
     """``v`` as a finite float, >= ``lo`` (> with ``strict``) and <= ``hi`` where given.

@@ -196,13 +196,7 @@ class MassiveSystem:
         max(|F|, |F_dot|) (lengths, lengths/time), ``Lambda`` the multiplier, ``power`` = sum_k M_k w_k
         (the torque law's power), ``cos_theta1``, ``theta_dot1``.
         """
-        Xa = np.asarray(X, dtype=np.float64)
-        if Xa.ndim == 1:
-            Xa = Xa[None, :]
-        if Xa.ndim != 2 or Xa.shape[1] != 6:
-            raise ValueError(f"X must have shape (m, 6), got shape {np.shape(X)}")
-        if not np.all(np.isfinite(Xa)):
-            raise ValueError("X must be finite")
+        Xa = checks.state_rows(X, 6)
         C, Cd, _g, _H, lam, E = MK.massive_constraint_values(np.ascontiguousarray(Xa), self._p)
         v = Xa[:, 3:6]
         Wd = 0.5 * self.params["disk_inertia"] * np.einsum("ij,ij->i", v, v)

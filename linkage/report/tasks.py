@@ -134,7 +134,7 @@ def orbit(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: fl
             out = {k: v for k, v in out.items() if k in keep or k in ("t", "dt", "every", "wall_s")}
         return out
 
-    return _timed(ctx, task, spec, fn)
+    return cached(ctx, task, spec, fn)
 
 
 def lyapunov(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: float,
@@ -162,7 +162,7 @@ def lyapunov(ctx: Context, task: str, system: str, params: dict[str, Any], *, T:
                 "tangent_transient": float(r.tangent_transient),
                 "mean_divergence": r.mean_divergence, "wall_s": r.wall_s}
 
-    return _timed(ctx, task, spec, fn)
+    return cached(ctx, task, spec, fn)
 
 
 def angles(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: float,
@@ -183,10 +183,11 @@ def angles(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: f
                 "lambda1_forward": r.lambda1_forward, "lambda1_adjoint": r.lambda1_adjoint,
                 "T": r.T, "dt": h, "every": every, "wall_s": r.wall_s}
 
-    return _timed(ctx, task, spec, fn)
+    return cached(ctx, task, spec, fn)
 
 
-def _timed(ctx: Context, task: str, spec: dict, fn: Callable[[], dict]) -> dict:
+def cached(ctx: Context, task: str, spec: dict, fn: Callable[[], dict]) -> dict:
+    """The stored result of ``task`` with ``spec``, else ``fn()`` computed (with a line of progress) and stored."""
     hit = ctx.cache.get(task, spec)
     if hit is not None:
         if task not in ctx.cache.misses:  # a result of this run used twice is no hit of an earlier run
@@ -202,16 +203,26 @@ def _timed(ctx: Context, task: str, spec: dict, fn: Callable[[], dict]) -> dict:
 def sweep(ctx: Context, name: str, system: str, quantity: str, mus: tuple[float, ...],
           fixed: dict[str, Any], settings: dict[str, Any]):
     """A sweep over mu with the sweep package (resumable in ``data/NAME.RES.nc.parts``): a Dataset."""
-    from linkage.sweep.runner import run_sweep
     from linkage.sweep.spec import SweepSpec
-    from linkage.sweep.store import SPEC_FILE, PointStore, parts_dir
 
     spec = SweepSpec(system, quantity, ("mu",), (tuple(mus),), fixed=dict(fixed),
                      settings=dict(settings), seed=0)
+    return run_spec(ctx, name, spec, f"{len(mus)} values of mu")
+
+
+def run_spec(ctx: Context, name: str, spec, where: str):
+    """The sweep ``spec`` as the report runs it (resumable in ``data/NAME.RES.nc.parts``): a Dataset.
+
+    ``where`` says in the log where it runs (e.g. "15 values of mu"). A stored run whose settings
+    differ from ``spec`` is recomputed; ``--fresh`` recomputes each sweep once per report run.
+    """
+    from linkage.sweep.runner import run_sweep
+    from linkage.sweep.store import SPEC_FILE, PointStore, parts_dir
+
     ctx.data_dir.mkdir(parents=True, exist_ok=True)
     out = ctx.data_dir / f"{name}.{ctx.res.name}.nc"
     t0 = time.perf_counter()
-    ctx.log(f"  sweep {name}: {quantity} of {system} at {len(mus)} values of mu ...")
+    ctx.log(f"  sweep {name}: {spec.quantity} of {spec.system} at {where} ...")
     points = spec.points()
     store = PointStore(parts_dir(out))
     fresh = ctx.fresh and name not in ctx._refreshed

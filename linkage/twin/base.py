@@ -210,11 +210,5 @@ class _TwinBase:
         }
 
     def _observe_rows(self, X) -> np.ndarray:
-        Xa = np.asarray(X, dtype=np.float64)
-        if Xa.ndim == 1:
-            Xa = Xa[None, :]
-        if Xa.ndim != 2 or Xa.shape[1] != self.dim:
-            raise ValueError(f"X must have shape (m, {self.dim}), got shape {np.shape(X)}")
-        if not np.all(np.isfinite(Xa)):
-            raise ValueError("X must be finite")
+        Xa = checks.state_rows(X, self.dim)
         return Xa

@@ -17,7 +17,7 @@ import numpy as np
 from linkage.report import config as C
 from linkage.report import figures as F
 from linkage.report.page import Item, Row, Section
-from linkage.report.tasks import Context, fmt
+from linkage.report.tasks import Context, cached, fmt
 
 #: Sampling interval of both orbits (tau), the time they start at (the twin's start transient) and
 #: the time Fig. 17 shows (tau).
@@ -79,20 +79,7 @@ def _orbits(ctx: Context) -> dict[str, Any]:
                 "t0_s": spice.generator.norm.t0, "u_per_volt": spice.generator.norm.u_per_volt(),
                 "wall_spice_s": wall_spice}
 
-    return _cached(ctx, "electronic_orbits", spec, fn)
-
-
-def _cached(ctx: Context, task: str, spec: dict[str, Any], fn) -> dict[str, Any]:
-    """The stored result of ``task`` with ``spec``, else ``fn()`` computed (with a line of progress) and stored."""
-    hit = ctx.cache.get(task, spec)
-    if hit is not None:
-        ctx.cache.hits.append(task)
-        return hit
-    t0 = time.perf_counter()
-    ctx.log(f"  {task} ...")
-    out = ctx.cache.compute(task, spec, fn)
-    ctx.log(f"  {task}: {time.perf_counter() - t0:.1f} s")
-    return out
+    return cached(ctx, "electronic_orbits", spec, fn)
 
 
 def _observables(o: dict[str, Any]) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
@@ -263,7 +250,7 @@ def _montecarlo(ctx: Context) -> Item:
         mus[key] = np.concatenate([equation_parameters(element_values(**d))["mu_k"] for d in draws])
         if r.spice_mc_n > 0:
             spec = {"kind": "electronic-montecarlo", "config": key, "kw": kw, "n": r.spice_mc_n, "T": r.spice_mc_T}
-            fates[key] = _cached(ctx, f"electronic_mc_{key}", spec, lambda kw=kw: monte_carlo(
+            fates[key] = cached(ctx, f"electronic_mc_{key}", spec, lambda kw=kw: monte_carlo(
                 r.spice_mc_n, T=r.spice_mc_T, **kw)["summary"])
     pyplot = F.plt()
     fig, axes = pyplot.subplots(1, 2 if fates else 1, figsize=(11.0 if fates else 6.5, 4.0), squeeze=False)

@@ -63,9 +63,9 @@ def floquet_task(ctx: Context, mus: tuple[float, ...]) -> dict[str, Any]:
                 "periods": np.array([r.orbit.T for r in res]),
                 "residual_max": float(max(r.orbit.residual for r in res))}
 
-    from linkage.report.tasks import _timed
+    from linkage.report.tasks import cached
 
-    return _timed(ctx, "floquet_potential", spec, fn)
+    return cached(ctx, "floquet_potential", spec, fn)
 
 
 def floquet_item(ctx: Context, lyap: dict[str, Any] | None = None) -> Item:

@@ -12,10 +12,7 @@ angle histograms, linkage.report.measures.angle_verdict). Method and error bars:
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import time
 from typing import Any
 
 import numpy as np
@@ -23,7 +20,7 @@ import numpy as np
 from linkage import catalog
 from linkage.report import figures as F
 from linkage.report.page import Item, Row, Section
-from linkage.report.tasks import Context, fmt
+from linkage.report.tasks import Context, fmt, run_spec
 
 #: The grid and run lengths of each report resolution: r and m values, T and transient of the
 #: Lyapunov runs and of the angle runs (time units), segments of the error bars.
@@ -51,40 +48,14 @@ def grid_of(res_name: str) -> dict[str, Any]:
 
 def map_sweep(ctx: Context, quantity: str, grid: dict[str, Any]):
     """One sweep of the map (``"lyapunov"`` or ``"angles"``) over (r, rod_mass), resumable: a Dataset."""
-    from linkage.sweep.runner import run_sweep
     from linkage.sweep.spec import SweepSpec
-    from linkage.sweep.store import SPEC_FILE, PointStore, parts_dir
 
     settings: dict[str, Any] = {"transient": grid["transient"], "blocks": grid["blocks"]}
     settings["T"] = grid["T_lyap"] if quantity == "lyapunov" else grid["T_angles"]
     spec = SweepSpec("massive", quantity, ("r", "rod_mass"), (tuple(grid["r"]), tuple(grid["m"])),
                      fixed=dict(FIXED), settings=settings, seed=0)
-    name = f"huntmackay_{quantity}"
-    ctx.data_dir.mkdir(parents=True, exist_ok=True)
-    out = ctx.data_dir / f"{name}.{ctx.res.name}.nc"
-    t0 = time.perf_counter()
-    points = spec.points()
-    ctx.log(f"  sweep {name}: {quantity} of massive at {len(points)} points (r, m) ...")
-    store = PointStore(parts_dir(out))
-    fresh = ctx.fresh and name not in ctx._refreshed
-    ctx._refreshed.add(name)
-    if not fresh and (store.folder / SPEC_FILE).exists():
-        try:
-            fresh = json.loads((store.folder / SPEC_FILE).read_text()) != spec.identity()
-        except ValueError:
-            fresh = True
-    todo = fresh or len(store.load(points)) < len(points)
-    res = run_sweep(spec, out, client=ctx.client() if todo else None, progress=ctx.progress,
-                    fresh=fresh, report=lambda m: ctx.log("  " + m))
-    if name not in ctx._swept:
-        ctx._swept.add(name)
-        ctx.sweep_points["computed"] += len(res.computed)
-        ctx.sweep_points["reused"] += len(res.reused)
-    ctx.log(f"  sweep {name}: {len(res.computed)} computed, {len(res.reused)} reused, "
-            f"{len(res.failed)} failed, {time.perf_counter() - t0:.1f} s")
-    ds = res.dataset
-    ds.attrs["report_file"] = os.path.relpath(out, ctx.out)
-    return ds
+    return run_spec(ctx, f"huntmackay_{quantity}", spec,
+                      f"{len(grid['r']) * len(grid['m'])} points (r, m)")
 
 
 def map_arrays(lyap, ang) -> dict[str, np.ndarray]:
