@@ -33,6 +33,23 @@ TORQUES: tuple[str, ...] = tuple(LAWS)
 DRIVING_LAWS: tuple[str, ...] = ("energy", "self")
 
 
+def check_law_keywords(system: str, torque: str, given: object) -> None:
+    """``TypeError`` if the keywords ``given`` mix the torque law's gains and the conservative W.
+
+    With ``torque == "none"`` the gains mu, nu do not apply; with a law, W does not (the law sets
+    the energy itself). ``system`` names the system in the message.
+    """
+    keys = set(given)  # type: ignore[call-overload]
+    if torque == "none":
+        bad = sorted({"mu", "nu"} & keys)
+        if bad:
+            raise TypeError(f"{system}: {', '.join(bad)} do not apply with torque 'none' (they are the "
+                            f"gains of the torque laws energy/self)")
+    elif "W" in keys:
+        raise TypeError(f"{system}: W (kinetic energy of the conservative flow) applies only with "
+                        f"torque 'none'; the torque law {torque!r} sets the energy itself")
+
+
 @dataclass(frozen=True)
 class SystemInfo:
     """A system of the project: its name, what it is, the paper's equations and its state."""

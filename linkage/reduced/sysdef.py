@@ -129,14 +129,7 @@ class SystemDef:
                                  f"{name} takes the torque law(s) {', '.join(self.laws)}, got torque={torque!r}")
             if len(self.laws) > 1:
                 params["torque"] = torque
-            if torque == "none":
-                bad = sorted({"mu", "nu"} & set(given))
-                if bad:
-                    raise TypeError(f"{name}: {', '.join(bad)} do not apply with torque 'none' (they are the "
-                                    f"gains of the torque laws energy/self)")
-            elif "W" in given:
-                raise TypeError(f"{name}: W (kinetic energy of the conservative flow) applies only with "
-                                f"torque 'none'; the torque law {torque!r} sets the energy itself")
+            catalog.check_law_keywords(name, torque, given)
         done: set[str] = set()
         for key in self.params:
             if key in done:

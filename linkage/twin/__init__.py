@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from linkage.catalog import PARAMETERS
+from linkage.catalog import PARAMETERS, check_law_keywords
 from linkage.twin.builder import MODEL_XML, SCENE_XML, TwinParams, build_model, build_spec, to_xml
 from linkage.twin.closure import ClosureModes, closure_modes, steady_residual, stretched_lift
 from linkage.twin.imperfections import Imperfections, TableTop
@@ -74,14 +74,7 @@ def make_twin(**params: Any) -> TwinSystem | TwinFullSystem:
         raise TypeError(f"twin: unknown parameter(s) {', '.join(unknown)}; the twin takes "
                         f"{', '.join(list(_PARAM_KEYS) + list(_OPTIONS))}")
     torque = given.get("torque", "self")
-    if torque == "none":
-        bad = sorted({"mu", "nu"} & set(given))
-        if bad:
-            raise TypeError(f"twin: {', '.join(bad)} do not apply with torque 'none' (they are the gains "
-                            f"of the torque laws energy/self)")
-    elif "W" in given:
-        raise TypeError(f"twin: W (kinetic energy of the conservative flow) applies only with torque "
-                        f"'none'; the torque law {torque!r} sets the energy itself")
+    check_law_keywords("twin", torque, given)
     for k in sorted(set(given) & set(PARAMETERS)):
         PARAMETERS[k].check(given[k])
     fields = {_PARAM_KEYS[k]: v for k, v in given.items() if k in _PARAM_KEYS}
