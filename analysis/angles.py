@@ -57,6 +57,10 @@ def default_checkpoint(K: int, n: int, q: int) -> int:
     return optimal_checkpoint(K, n + q + 1, q * q + q)
 
 
+#: Fewer e-folds of alignment than this (:attr:`AngleResult.alignment_efolds`) leave the angles
+#: near the ends unconverged (the CLI warns).
+ALIGN_EFOLDS_MIN = 4.0
+
 @dataclasses.dataclass
 class AngleResult:
     """Angles ``phi = pi/2 - beta`` between the unstable direction and the stable+neutral subspace.
@@ -92,6 +96,18 @@ class AngleResult:
     system: str
     params: dict[str, Any]
 
+    @property
+    def alignment_efolds(self) -> float:
+        """lambda1_forward x the shorter alignment time: e-folds by which the vectors converged.
+
+        The forward vector converges onto the unstable direction at the rate of the gap below
+        lambda1, the adjoint likewise at the far end; for a flow (lambda2 = 0) the gap is lambda1
+        itself, so below about 4 e-folds the angles near the ends are not converged and the
+        smallest one tends to come out too small (MuJoCo twin, law (15), mu = 0.12, T = 20:
+        0.006 rad with 2 time units of alignment, 0.26 with 40).
+        """
+        return float(self.lambda1_forward * min(self.forward_transient, self.backward_transient))
+
     def histogram(self, bins: int = 100, *, degrees: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """See :func:`angle_histogram`."""
         return angle_histogram(self.phi, bins, degrees=degrees)
@@ -100,7 +116,9 @@ class AngleResult:
         """The JSON fields of ``linkage angles --json`` (plus a few extras)."""
         return {**self.stats, "physical": self.physical, "T": self.T, "dt": self.dt,
                 "every": self.every, "lambda1_forward": self.lambda1_forward,
-                "lambda1_adjoint": self.lambda1_adjoint, "checkpoint": self.checkpoint,
+                "lambda1_adjoint": self.lambda1_adjoint, "alignment_efolds": self.alignment_efolds,
+                "forward_transient": self.forward_transient,
+                "backward_transient": self.backward_transient, "checkpoint": self.checkpoint,
                 "memory_bytes": 8 * self.memory_floats, "wall_s": self.wall_s,
                 "system": self.system, "params": self.params}
 

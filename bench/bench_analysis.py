@@ -1,6 +1,6 @@
 """Cost of the analysis tools on the reduced systems, measured side by side in one run (issue 14, goal 2).
 
-  .venv/bin/python bench/bench_analysis.py [--T 400] [--repeat 3] [--quick]
+  .venv/bin/python bench/bench_analysis.py [--T 400] [--repeat 3] [--runs 1] [--quick] [--record FILE.json]
 
 Prints, with the machine's load at the start and the end (CPU time of this process, best of
 ``--repeat`` interleaved rounds):
@@ -18,6 +18,11 @@ Prints, with the machine's load at the start and the end (CPU time of this proce
 
 Systems: the hinge model with law (15) (mu = 0.12, nu = 1.5; 4 physical vectors, the projection
 after every step) and the potential model (21) (6 vectors).
+
+``--runs N`` measures part 1 N times (a few seconds each) and prints each ratio and their spread.
+``--record FILE.json`` writes every printed number (with the date, the machine, the load at the start
+and the end, the versions) to FILE.json, atomically; its folder must exist.
+``docs/results/bench_analysis.json`` is written by ``--T 1000 --runs 5 --record`` of it.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ if __name__ == "__main__":  # one BLAS thread (numpy's small batched QR/SVD); no
 
 import argparse
 import math
+import platform
 import sys
 import time
 from pathlib import Path
@@ -38,6 +44,8 @@ import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import cpu_model, load_line, ncpus, write_atomic
 
 CPU = time.process_time
 GOALS = {"kernel": 1.5, "overhead": 1.3, "angles": 2.0, "clv": 3.0}
@@ -131,11 +139,8 @@ def best(jobs, repeat):
     return t, out
 
 
-def load(tag):
-    """The machine's load average line."""
-    la = os.getloadavg()
-    ncpu = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return f"load average ({tag}): {la[0]:.2f} {la[1]:.2f} {la[2]:.2f} (1/5/15 min) on {ncpu} usable CPUs"
+
+
 
 
 def verdict(name, value):
@@ -156,14 +161,16 @@ def kernel_section(make_system, repeat, nsteps):
     ex = float(np.max(np.abs(rp[0] - rh[0])))
     ev = float(np.max(np.abs(rp[1] - rh[1])) / np.max(np.abs(rh[1])))
     assert ex < 1e-9 and ev < 1e-9, (ex, ev)   # the same step (500 steps: before chaos parts them)
+    rounds = max(5, 2 * repeat)
     (tp, th), _ = best([lambda: s.advance_tangent(x, 0.0, dt, nsteps, V),
-                        lambda: hand_potential_rk4(x, V, dt, nsteps, 0.39, 1.5)], max(5, 2 * repeat))
+                        lambda: hand_potential_rk4(x, V, dt, nsteps, 0.39, 1.5)], rounds)
     r = tp / th
     print(f"\n1. kernel: RK4 step of (21) with 6 tangent vectors, dt = {dt}, {nsteps} steps "
           f"(same step: after 500 steps state {ex:.0e}, vectors {ev:.0e} relative)")
     print(f"   project advance_tangent {tp / nsteps * 1e6:6.3f} us/step, hand kernel "
           f"{th / nsteps * 1e6:6.3f} us/step: ratio {r:.2f} ({verdict('kernel', r)})")
-    return {"kernel_us": tp / nsteps * 1e6, "hand_us": th / nsteps * 1e6, "ratio": r}
+    return {"kernel_us": tp / nsteps * 1e6, "hand_us": th / nsteps * 1e6, "ratio": r, "dt": dt,
+            "nsteps": nsteps, "rounds": rounds, "check_state": ex, "check_vectors": ev}
 
 
 def tools_section(key, make_system, analysis, T, repeat):
@@ -205,7 +212,13 @@ def tools_section(key, make_system, analysis, T, repeat):
           f"{np.array2string(rl.stderr, precision=4)}; generic (T = {Tg:g}) "
           f"{np.array2string(rg.exponents, precision=3)}; phi_min {ra.stats['phi_min']:.3f}, "
           f"lambda1 forward/adjoint {ra.lambda1_forward:.4f}/{ra.lambda1_adjoint:.4f}")
-    return {"overhead": ov, "angles": ra_, "clv": rc_, "generic_over_fast": tg / tl}
+    return {"system": s.name, "params": {k: float(v) for k, v in kw.items() if k != "torque"},
+            "torque": kw["torque"], "dt": dt, "every": every, "T": T, "steps": steps, "k": int(V0.shape[1]),
+            "T_generic": Tg, "kernel_us": tk * us, "lyapunov_us": tl * us, "generic_us": tg * us,
+            "angles_s": ta, "clv_s": tc, "overhead": ov, "angles": ra_, "clv": rc_,
+            "generic_over_fast": tg / tl, "exponents": [float(v) for v in rl.exponents],
+            "stderr": [float(v) for v in rl.stderr], "phi_min": float(ra.stats["phi_min"]),
+            "lambda1_forward": float(ra.lambda1_forward), "lambda1_adjoint": float(ra.lambda1_adjoint)}
 
 
 def main(argv=None) -> int:
@@ -213,32 +226,57 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--T", type=float, default=400.0, help="time of the timed runs (default 400)")
     ap.add_argument("--repeat", type=int, default=3, help="best of N interleaved rounds (default 3)")
+    ap.add_argument("--runs", type=int, default=1,
+                    help="measure part 1 (the kernel, a few seconds) N times and give the spread (default 1)")
     ap.add_argument("--quick", action="store_true", help="T = 100, repeat 2")
+    ap.add_argument("--record", type=Path, default=None, metavar="FILE.json",
+                    help="write every number to FILE.json (atomically; its folder must exist)")
     args = ap.parse_args(argv)
     if args.quick:
         args.T, args.repeat = 100.0, 2
-    if not (math.isfinite(args.T) and args.T >= 10) or args.repeat < 1:
-        ap.error("--T must be >= 10 and --repeat >= 1")
+    if not (math.isfinite(args.T) and args.T >= 10) or args.repeat < 1 or args.runs < 1:
+        ap.error("--T must be >= 10, --repeat >= 1 and --runs >= 1")
+    if args.record is not None and not args.record.parent.resolve().is_dir():
+        ap.error(f"--record: the folder {str(args.record.parent)!r} of {str(args.record)!r} does not exist")
     import analysis
     from linkage.registry import make_system
 
     w0 = time.perf_counter()
     print("bench_analysis (issue 14, goal 2): CPU time of this process, best of "
           f"{args.repeat} interleaved rounds")
-    print(load("start"))
-    res = {"kernel": kernel_section(make_system, args.repeat, 200_000)}
+    print(load_line("start"))
+    load_start = list(os.getloadavg())
+    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    runs = [kernel_section(make_system, args.repeat, 200_000) for _ in range(args.runs)]
+    if args.runs > 1:
+        rs = [k["ratio"] for k in runs]
+        print(f"   kernel ratio over {args.runs} runs: " + ", ".join(f"{r:.2f}" for r in rs)
+              + f"; min {min(rs):.2f}, median {float(np.median(rs)):.2f}, max {max(rs):.2f}; "
+              f"within {GOALS['kernel']:g}x in {sum(r <= GOALS['kernel'] for r in rs)} of {args.runs}")
+    res = {}
     for key in SYSTEMS:
         res[key] = tools_section(key, make_system, analysis, args.T, args.repeat)
     print("\n=== goals (issue 14, goal 2)")
-    print(f"  kernel within {GOALS['kernel']:g}x of the hand kernel: {res['kernel']['ratio']:.2f}x "
-          f"-> {'met' if res['kernel']['ratio'] <= GOALS['kernel'] else 'NOT met'}")
+    kr = float(np.median([k["ratio"] for k in runs]))
+    print(f"  kernel within {GOALS['kernel']:g}x of the hand kernel: {kr:.2f}x"
+          + (f" (median of {args.runs} runs)" if args.runs > 1 else "")
+          + f" -> {'met' if kr <= GOALS['kernel'] else 'NOT met'}")
     for part in ("overhead", "angles", "clv"):
         vals = {k: res[k][part] for k in SYSTEMS}
         worst = max(vals.values())
         print(f"  {part:<8} <= {GOALS[part]:g}x: " + ", ".join(f"{k} {v:.2f}x" for k, v in vals.items())
               + f" -> {'met' if worst <= GOALS[part] else 'NOT met'}")
-    print(load("end"))
-    print(f"total wall {time.perf_counter() - w0:.0f} s")
+    print(load_line("end"))
+    wall = time.perf_counter() - w0
+    print(f"total wall {wall:.0f} s")
+    if args.record is not None:
+        write_atomic(args.record, {
+            "meta": {"date": started, "machine": cpu_model(), "cpus": ncpus(), "load_start": load_start,
+                     "load_end": list(os.getloadavg()), "wall_s": wall, "T": args.T, "repeat": args.repeat,
+                     "runs": args.runs, "python": platform.python_version(), "numpy": np.__version__,
+                     "numba": numba.__version__, "goals": GOALS},
+            "kernel_runs": runs, **{k: res[k] for k in SYSTEMS}})
+        print(f"recorded {args.record}")
     return 0
 
 

@@ -170,7 +170,8 @@ def main(argv: list[str] | None = None) -> int:
         if rec.get("interrupted"):
             break
     if args.record is not None:
-        args.record.write_text(json.dumps({"machine": info, "results": results}, indent=2) + "\n")
+        args.record.write_text(json.dumps({"machine": info, "date": time.strftime("%Y-%m-%d", time.gmtime()),
+                                           "results": results}, indent=2) + "\n")
     return 0 if all(r["exit_status"] == 0 for r in results) else 1
 
 

@@ -59,6 +59,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from machine import cpu_model, load_line
 from peers_rhs import (  # bench/ is no package: found by the path above
     CONFIRM,
     angle_error,
@@ -187,22 +188,6 @@ def run_scipy(rhs_var, rtol, x0, T):
 
 # ------------------------------------------------------------------ report helpers
 
-def machine_line(tag):
-    """The machine's load average line."""
-    la = os.getloadavg()
-    ncpu = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return f"load average ({tag}): {la[0]:.2f} {la[1]:.2f} {la[2]:.2f} (1/5/15 min) on {ncpu} usable CPUs"
-
-
-def cpu_model():
-    """The CPU's model name."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def fmt_lam(lam):
@@ -456,7 +441,7 @@ def main(argv=None) -> int:
 
     print(f"bench_peers: {platform.node()}, {cpu_model()}, Python {platform.python_version()}, numpy "
           f"{np.__version__}, scipy {scipy.__version__}, numba {numba.__version__}")
-    print(machine_line("start"))
+    print(load_line("start"))
     have_jit, why = (False, "skipped (--no-jitcode)") if args.no_jitcode else jitcode_available()
     args.cse = False
     if have_jit:
@@ -484,7 +469,7 @@ def main(argv=None) -> int:
               " vectors (its default);\n  the peers' plain ODE needs all 6 (two neutral non-physical exponents);"
               " tangent_qr (k=6) is the project with the same 6\n  (project_tangent=False). The peers and"
               f" tangent_qr re-orthonormalise every {TAU:g} time units, lyapunov_spectrum every 10 steps.")
-    print(machine_line("end"))
+    print(load_line("end"))
     print(f"total wall {time.perf_counter() - wall0:.0f} s")
     if args.results:
         _write_results(Path(args.results), summary, args, have_jit, classes=CLASSES, tau=TAU,

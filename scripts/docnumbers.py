@@ -27,7 +27,7 @@ RESULTS = ROOT / "docs" / "results"
 #: The files whose blocks are generated.
 DOCUMENTS = ("README.md", "docs/report.md", "docs/robustness.md", "docs/electronic.md",
              "docs/compare.md", "docs/benchmarks.md", "docs/massive.md", "docs/systems.md",
-             "docs/twin.md")
+             "docs/twin.md", "docs/analysis.md", "models/triple_linkage/README.md")
 BLOCK = re.compile(r"(<!-- numbers:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /numbers:(?P=name) -->)",
                    re.S)
 #: The report's results that the docs quote (``results.json`` -> ``docs/results/report_quick.json``).
@@ -160,6 +160,22 @@ def robustness() -> str:
     return block(data).removeprefix(BEGIN + "\n").removesuffix(END) + "\n"
 
 
+def robustness_devices() -> str:
+    """docs/robustness.md's table of every one-at-a-time device: :func:`linkage.robustness.results.devices_block`."""
+    sys.path.insert(0, str(ROOT))
+    from linkage.robustness.results import devices_block
+
+    return devices_block(load("robustness"))
+
+
+def robustness_findings() -> str:
+    """docs/robustness.md's findings of the one-at-a-time sweep: :func:`linkage.robustness.results.findings`."""
+    sys.path.insert(0, str(ROOT))
+    from linkage.robustness.results import findings
+
+    return findings(load("robustness"))
+
+
 def _pct(x: float) -> str:
     v = 100.0 * x
     return f"{v:.0f}" if v >= 20 or v == 0 or v == 100 else f"{v:.2g}"
@@ -186,6 +202,44 @@ def electronic_montecarlo() -> str:
         f"{data['T']:g} τ each; {failed} runs failed.)\n"
 
 
+def electronic_answer() -> str:
+    """docs/electronic.md's answer: the fraction of circuits chaotic near the surface per configuration, with intervals."""
+    data = load("electronic_montecarlo")
+    near = "chaotic, near the surface"
+
+    def frac(key: str) -> str:
+        sm = data["configs"][key]["summary"]
+        k, n, (lo, hi) = sm["counts"][near], sm["n"], sm["wilson95"][near]
+        return (f"{k} of {n} [{_pct(lo)} %, {_pct(hi)} %]" if k in (0, n)
+                else f"{_pct(k / n)} % [{_pct(lo)} %, {_pct(hi)} %]")
+
+    cfg = data["configs"]
+    nq = cfg["all_trim"]["summary"]["nu_quantiles"]
+    return (f"**The answer.** The attractor is rough against mismatch but not against the size of μ: with "
+            f"±1 % resistors and capacitors {frac('rc1')} of the circuits stay chaotic near the Schwarz "
+            f"surface, with ±5 % parts {frac('rc5')}, with nominal parts over 20–35 °C {frac('temp')} "
+            f"({data['n']} circuits each, 95 % Wilson intervals). Trimming each subsystem's R1, R4, R7 so "
+            f"that every μ_k is (30)'s μ restores it: {frac('rc5_trim')} with ±5 % parts, and "
+            f"{frac('all_trim')} with ±5 % parts, spread diodes and 20–35 °C when the trim follows the "
+            f"temperature (a compensated g), although ν_k then ranges over {nq[0]:.2f}–{nq[2]:.2f} "
+            f"(5–95 %).\n")
+
+
+def bench_endtoend() -> str:
+    """The end-to-end times of ``bench/bench_endtoend.py --record docs/results/bench_endtoend.json``, one line per case."""
+    data = load("bench_endtoend")
+    m = data["machine"]
+    lines = [f"End to end (`bench/bench_endtoend.py`, cold caches, {data.get('date', 'date not recorded')}; "
+             f"{m['cpu']}, {m['cores']} cores, {m['memory_GB']:g} GB, Python {m['python']}, MuJoCo "
+             f"{m['mujoco']}):", ""]
+    for r in data["results"]:
+        cmd = r["command"].replace("linkage.cli.main", "linkage").replace(" --quiet --json", "")
+        lines.append(f"- `{cmd}`: {r['wall_s'] / 60:.1f} min wall, {r['cpu_s'] / 60:.1f} min CPU, peak resident "
+                     f"memory {r['peak_rss_MB']:.0f} MB, exit status {r['exit_status']} (load average "
+                     f"{r['load_before'][0]:.1f} before, {r['load_after'][0]:.1f} after).")
+    return "\n".join(lines) + "\n"
+
+
 def bench_twin() -> str:
     """docs/twin.md's idle-machine twin Lyapunov benchmark: the output of bench_twin_lyapunov.py, verbatim."""
     path = RESULTS / "bench_twin_lyapunov.txt"
@@ -202,9 +256,34 @@ GENERATORS: dict[str, Callable[[], str]] = {
     "report-angles": report_angles,
     "bench-peers": bench_peers,
     "robustness": robustness,
+    "robustness-devices": robustness_devices,
+    "robustness-findings": robustness_findings,
     "electronic-montecarlo": electronic_montecarlo,
+    "electronic-answer": electronic_answer,
     "bench-twin": bench_twin,
+    "bench-endtoend": bench_endtoend,
 }
+
+
+def _plugin_generators() -> None:
+    """Add the generators of each ``scripts/docnumbers_*.py``: its ``GENERATORS``, functions of the results folder.
+
+    Each plugin function takes the results folder (``RESULTS``, read when the block is rendered, so
+    a test can point it elsewhere) and returns the block's Markdown.
+    """
+    import importlib.util
+
+    for path in sorted(Path(__file__).resolve().parent.glob("docnumbers_*.py")):
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        for name, fn in mod.GENERATORS.items():
+            if name in GENERATORS:
+                raise KeyError(f"{path.name}: numbers block {name!r} is already generated elsewhere")
+            GENERATORS[name] = (lambda f: lambda: f(RESULTS))(fn)
+
+
+_plugin_generators()
 
 
 def render(text: str) -> tuple[str, list[str]]:

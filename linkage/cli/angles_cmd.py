@@ -10,8 +10,10 @@ Examples
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
+from analysis.angles import ALIGN_EFOLDS_MIN
 from linkage.cli.common import (
     FIGURE_SUFFIXES,
     CLIError,
@@ -102,6 +104,12 @@ def run(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     out = res.summary()
+    if ALIGN_EFOLDS_MIN > out["alignment_efolds"] and res.lambda1_forward > 0:
+        print(f"warning: the vectors aligned for only {out['alignment_efolds']:.1f} e-folds "
+              f"(lambda1 {res.lambda1_forward:.3g} x {min(res.forward_transient, res.backward_transient):g} "
+              f"time units); the angles near the ends are not converged and the smallest may come "
+              f"out too small: give --forward-transient and --backward-transient of at least "
+              f"{ALIGN_EFOLDS_MIN / res.lambda1_forward:.0f}", file=sys.stderr)
     dens, edges = res.histogram(args.bins)
     out["histogram"] = {"density": dens, "edges": edges}
     if args.plot:

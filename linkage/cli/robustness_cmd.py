@@ -31,6 +31,7 @@ from linkage.cli.common import (
     positive_int,
     seed_type,
 )
+from linkage.robustness.measure import ANGLE_ALIGN
 from linkage.robustness.montecarlo import IDEAL_SEEDS
 
 #: The systems this command runs: the MuJoCo twin, and the electronic twin's component Monte Carlo.
@@ -58,6 +59,9 @@ def register(p: argparse.ArgumentParser) -> None:
                    help="the ideal twin's time onto its attractor, where each device starts (default: 150)")
     r.add_argument("--settle", type=finite_float, default=30.0,
                    help="each device's own time before it is measured (default: 30)")
+    r.add_argument("--angle-align", type=finite_float, default=ANGLE_ALIGN,
+                   help=f"alignment of the angle criterion's vectors at both ends, time units "
+                        f"(default: {ANGLE_ALIGN:g}; shorter leaves the smallest angles unconverged)")
     r.add_argument("--seed", type=seed_type, default=0, help="seed of the draws and orbits (default: 0)")
     r.add_argument("--ideal-seeds", type=int_in(0, 1000), default=IDEAL_SEEDS,
                    help=f"orbits of the ideal twin measured beside the devices, the reference of the q0.1 %% "
@@ -101,7 +105,8 @@ def _twin(args: argparse.Namespace) -> dict[str, Any]:
     tol = Tolerances(**{k: getattr(args, f"tol_{k}") for k in TOLERANCES})
     T = check_time(args.T, "--T", positive=True)
     settings = Settings(T=T, transient=check_time(args.transient, "--transient"),
-                        settle=check_time(args.settle, "--settle"), tangent_transient=min(10.0, 0.25 * T))
+                        settle=check_time(args.settle, "--settle"), tangent_transient=min(10.0, 0.25 * T),
+                        angle_align=check_time(args.angle_align, "--angle-align"))
     per = settings.engine_steps() * FD_FACTOR
     check_steps(args, [(f"--T {T:g} (one device, with its finite differences)", per)],
                 unit="engine steps of 0.001", fix="shorten --T/--transient/--settle")

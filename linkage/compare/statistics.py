@@ -209,7 +209,7 @@ def spectrum_test(Pa: np.ndarray, Pb: np.ndarray, *, n_perm: int = 999, seed: in
 
 def orbit_part(s: dict[str, Any], torque: str, mu: float, nu: float, x_hinge: np.ndarray, *,
                T: float, transient: float, h: float = 0.2) -> dict[str, Any]:
-    """Sample the orbit of model ``s`` from the common point: series of W, cos theta1, theta_dot1 (and residuals).
+    """Sample the orbit of model ``s`` from the common point: series of W (the disks' kinetic energy), cos theta1, theta_dot1 (and residuals).
 
     Step DT_REDUCED, a sample every ``h`` time units after ``transient``. Returns the series, ``h``,
     ``x_final`` (the last state, where the tangent runs start) and, for the twin, ``residual``
@@ -222,8 +222,11 @@ def orbit_part(s: dict[str, Any], torque: str, mu: float, nu: float, x_hinge: np
     if not orb.complete:
         raise KeyboardInterrupt
     obs = system.observe(orb.X, orb.t)
-    out = {"h": float(h), "x_final": np.array(orb.X[-1]), "W": obs["W"], "cos_theta1": obs["cos_theta1"],
-           "theta_dot1": obs["theta_dot1"], "G": obs["G"]}
+    # W is the disks' kinetic energy in every model (massive's own W adds the rods': W_total)
+    out = {"h": float(h), "x_final": np.array(orb.X[-1]), "W": obs.get("W_disks", obs["W"]),
+           "cos_theta1": obs["cos_theta1"], "theta_dot1": obs["theta_dot1"], "G": obs["G"]}
+    if "W_disks" in obs:
+        out["W_total"] = np.asarray(obs["W"], dtype=float)
     for k in ("residual", "F"):
         if k in obs:
             out[k] = np.asarray(obs[k], dtype=float)

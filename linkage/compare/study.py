@@ -209,7 +209,9 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
             lab = label(s)
             o_set = {"spec": s, "T": p.orbit_T_twin if twin else p.orbit_T_reduced,
                      "transient": p.transient, "h": 0.2}
-            orbit = part("orbit", o_set, lambda s=s, o=o_set: stat.orbit_part(
+            # massive observes W as the disks' share, as the twin and the massless models do
+            o_key = {**o_set, "W": "disks"} if s["model"] == "massive" else o_set
+            orbit = part("orbit", o_key, lambda s=s, o=o_set: stat.orbit_part(
                 s, torque, mu, nu, x_h, T=o["T"], transient=o["transient"], h=o["h"]), f"{lab}: orbit")
             l_set = {"orbit": o_set, "T": p.lyap_T_twin if twin else p.lyap_T_reduced}
             lyap = part("lyapunov", l_set, lambda s=s, o=orbit, ls=l_set: stat.lyapunov_part(
@@ -221,7 +223,7 @@ def run_case(torque: str, mu: float, nu: float, *, preset: str | Preset = "quick
                 f"{lab}: angles")
             models[lab] = {"spec": s, "orbit": orbit, "lyapunov": lyap, "angles": ang,
                            "summary": stat.summarize(orbit, lyap, ang),
-                           "settings": {"orbit": o_set, "lyapunov": l_set, "angles": a_set}}
+                           "settings": {"orbit": o_key, "lyapunov": l_set, "angles": a_set}}
         pairs = _pairs(p, models)
         comparisons = {}
         for a, b in pairs:

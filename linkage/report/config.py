@@ -43,7 +43,10 @@ class Resolution:
     angle_T : recorded time of one angle histogram (Figs. 5, 9, 14, 24).
     twin_* : the MuJoCo twin (its runs cost ~ 25 us of CPU per engine step of 1e-3).
     stated_lyap_T : the geodesic flow and the energy-surface oscillator (kappa = 0.70).
-    twin_angle_interval : time between two of the twin's angles (None: ortho_time). floquet_mu :
+    twin_angle_interval : time between two of the twin's angles (None: ortho_time).
+    twin_angle_align : alignment of the twin's forward vector before its recorded angles and of
+    the adjoint after them (the analysis' default, 0.1 T, is 5 at T = 50: unconverged, the
+    smallest angle then dips towards zero; 40 converges, docs/robustness.md). floquet_mu :
     the values of mu of the Floquet exponents of the uniform rotation of (21) (mu_c).
     video_* : the rendered video (video_start: model time skipped first; None: the transient, 80).
     dpi : of the PNG figures. compare_quick, compare_parts : passed to
@@ -84,6 +87,7 @@ class Resolution:
     blocks: int = 10
     dpi: int = 110
     twin_angle_interval: float | None = None
+    twin_angle_align: float = 40.0
     floquet_mu: tuple[float, ...] = mu_grid(0.02, 0.8, 0.01)
     video_start: float | None = None
     #: The electronic twin (ngspice, ~4 ms of CPU per tau): the orbit of Figs. 18, 19, 22 (d) (tau;

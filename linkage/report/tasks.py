@@ -166,10 +166,18 @@ def lyapunov(ctx: Context, task: str, system: str, params: dict[str, Any], *, T:
 
 
 def angles(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: float,
-           transient: float, interval: float, dt: float | None = None, seed: int = 0) -> dict:
-    """Angles between the unstable and the stable+neutral subspaces: ``phi`` (m,) rad and statistics."""
+           transient: float, interval: float, dt: float | None = None, seed: int = 0,
+           align: float | None = None) -> dict:
+    """Angles between the unstable and the stable+neutral subspaces: ``phi`` (m,) rad and statistics.
+
+    ``align``: alignment time of the forward vector before the recorded span and of the adjoint
+    after it (time units; None: the analysis' default, min(0.1 T, 100), enough for the long runs
+    of the reduced systems but not for a short twin run).
+    """
     spec = {"kind": "angles", "system": system, "params": params, "T": T, "transient": transient,
             "interval": interval, "dt": dt, "seed": seed}
+    if align is not None:
+        spec["align"] = align
 
     def fn() -> dict:
         from analysis.angles import hyperbolicity_angles
@@ -178,7 +186,7 @@ def angles(ctx: Context, task: str, system: str, params: dict[str, Any], *, T: f
         h = float(dt or s.default_dt)
         every = max(1, round(interval / h))
         r = hyperbolicity_angles(s, dt=h, T=T, every=every, transient=transient, physical=True,
-                                 seed=seed)
+                                 seed=seed, forward_transient=align, backward_transient=align)
         return {"phi": np.asarray(r.phi), **{k: float(v) for k, v in r.stats.items()},
                 "lambda1_forward": r.lambda1_forward, "lambda1_adjoint": r.lambda1_adjoint,
                 "T": r.T, "dt": h, "every": every, "wall_s": r.wall_s}

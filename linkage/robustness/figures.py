@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 
 from linkage.figures import pyplot, save
-from linkage.robustness.measure import PHI_HYPERBOLIC
-from linkage.robustness.tolerances import FAMILIES, Case
+from linkage.robustness.measure import PHI_HYPERBOLIC, fate_of
+from linkage.robustness.tolerances import FAMILIES, FAMILY_TOLERANCE, Case
 
 
 def q001_histogram(mc: dict[str, Any], path: str | os.PathLike) -> Path:
@@ -73,7 +73,8 @@ def family_curves(oat: dict[str, Any], path: str | os.PathLike) -> Path:
     axes[1].set_xlabel("level / largest level of the family (0 = the ideal twin; × = not hyperbolic)")
     c = Case(**oat["case"])
     axes[0].set_title(f"twin, {c.label}: one imperfection at a time, T = {oat['settings']['T']:g}", fontsize=10)
-    axes[0].legend(fontsize=7, ncol=2)
+    h, lab = axes[0].get_legend_handles_labels()  # below the curves, where the angles leave room
+    axes[1].legend(h, lab, fontsize=7, ncol=2, loc="lower left", framealpha=0.9)
     fig.tight_layout()
     save(fig, path, dpi=110)
     return Path(path)
@@ -88,28 +89,62 @@ def num(x: Any, spec: str = ".3f") -> str:
     return "–" if x is None or not math.isfinite(float(x)) else format(float(x), spec)
 
 
-def loss_table(oat: dict[str, Any]) -> list[str]:
-    """Markdown rows: for each family, the last level still hyperbolic, the first lost and the fate there."""
-    rows = ["| imperfection | unit of the level | hyperbolic up to | lost at | fate there |",
-            "|---|---|---|---|---|"]
+def times_tolerance(family: str, level: float, tolerances: dict[str, float]) -> str:
+    """``level`` as a multiple of the family's default tolerance bound, e.g. ``"50"``, ``"1000"``, ``"0.5"``."""
+    x = level / tolerances[FAMILY_TOLERANCE[family]]
+    return f"{x:.0f}" if x >= 100 else f"{x:.3g}"
+
+
+def loss_table(oat: dict[str, Any], tolerances: dict[str, float] | None = None) -> list[str]:
+    """Markdown rows: for each family, the last level still hyperbolic (and its multiple of the default tolerance), the first lost and the fate there."""
+    from linkage.catalog import TOLERANCE_DEFAULTS
+
+    tol = TOLERANCE_DEFAULTS if tolerances is None else tolerances
+    rows = ["| imperfection | unit of the level | levels run | hyperbolic up to | × default tolerance | lost at | "
+            "fate there |", "|---|---|---|---|---|---|---|"]
     for fam, loss in oat["loss"].items():
         last = "–" if loss["last_hyperbolic"] is None else f"{loss['last_hyperbolic']:g}"
+        times = ("–" if loss["last_hyperbolic"] in (None, 0.0) or not tol.get(FAMILY_TOLERANCE[fam])
+                 else times_tolerance(fam, loss["last_hyperbolic"], tol))
+        levels = ", ".join(f"{r['level']:g}" for r in oat["families"].get(fam, []))
         first = "not within the levels run" if loss["first_lost"] is None else f"{loss['first_lost']:g}"
-        rows.append(f"| {fam} | {FAMILIES[fam][1]} | {last} | {first} | {loss['fate'] or '–'} |")
+        there = [fate_of(r) for r in oat["families"].get(fam, []) if r["level"] == loss["first_lost"]]
+        rows.append(f"| {fam} | {FAMILIES[fam][1]} | {levels} | {last} | {times} | {first} | "
+                    f"{(there[0] if there else loss['fate']) or '–'} |")
+    return rows
+
+
+def family_table(oat: dict[str, Any]) -> list[str]:
+    """Markdown rows: every measured device of the one-at-a-time sweep (<W>, lambda1, lambda2 with errors, q0.1 %, fate)."""
+    rows = ["| imperfection | level | ⟨W⟩ | λ1 | λ2 | q0.1 % of φ | fate |", "|---|---|---|---|---|---|---|"]
+
+    def cells(r: dict[str, Any]) -> str:
+        if "lyapunov" not in r:
+            return f"– | – | – | – | {fate_of(r)} |"
+        lam, err = r["lyapunov"], r["lyapunov_err"]
+        return (f"{num(r['W_mean'], '.4f')} ± {num(r['W_err'], '.4f')} | {num(lam[0])} ± {num(err[0])} | "
+                f"{num(lam[1])} ± {num(err[1])} | {_deg(r['phi_q001'])} | {r['fate']} |")
+
+    rows.append(f"| none (the ideal twin) | 0 | {cells(oat['ideal'])}")
+    for fam, recs in oat["families"].items():
+        for r in recs:
+            rows.append(f"| {fam} | {r['level']:g} | {cells(r)}")
     return rows
 
 
 def mc_table(mcs: dict[str, dict[str, Any]]) -> list[str]:
     """Markdown rows of the Monte Carlo per case: fractions with 95 % intervals, lambda1, q0.1 %."""
     rows = ["| case | N | hyperbolic (95 % CI) | chaotic (95 % CI) | λ1 mean ± std | ideal λ1 | median q0.1 % "
-            "(ideal) |", "|---|---|---|---|---|---|---|"]
+            "(ideal) | ideal orbits with q0.1 % > 2° |", "|---|---|---|---|---|---|---|---|"]
     for s in mcs.values():
         c = Case(**s["case"])
+        iq = [q for q in s["ideal"]["phi_q001"] if q is not None and math.isfinite(q)]
+        ideal_ok = f"{sum(q > PHI_HYPERBOLIC for q in iq)} of {len(iq)}"
         rows.append(f"| {c.label} | {s['samples']} | {s['fraction_hyperbolic']:.2f} ({s['ci_low']:.2f}–"
                     f"{s['ci_high']:.2f}) | {s['fraction_chaotic']:.2f} ({s['chaotic_ci_low']:.2f}–"
                     f"{s['chaotic_ci_high']:.2f}) | {num(s['lambda1_mean'])} ± {num(s['lambda1_std'])} | "
                     f"{num(s['ideal']['lambda1_mean'])} | {_deg(s['phi_q001_median'])} "
-                    f"({_deg(s['ideal']['phi_q001_median'])}) |")
+                    f"({_deg(s['ideal']['phi_q001_median'])}) | {ideal_ok} |")
     return rows
 
 

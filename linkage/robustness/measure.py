@@ -32,8 +32,14 @@ LAMBDA_SIGMAS = 2.0
 #: 2 degrees, the threshold below which the report reads a histogram as reaching zero
 #: (linkage.report.measures.angle_verdict).
 PHI_HYPERBOLIC = math.radians(2.0)
+#: Alignment of the angle criterion's vectors at both ends (time units): 40 converges the twin's
+#: angles at the paper's parameters, 20 does not (Settings.angle_align).
+ANGLE_ALIGN = 40.0
 #: The fates, in the order figures and tables list them.
-FATES = ("hyperbolic", "chaotic, not hyperbolic", "regular", "rest", "failed")
+#: "does not assemble": the imperfect geometry has no loop closure (the geometry's own error).
+FATES = ("hyperbolic", "chaotic, not hyperbolic", "regular", "rest", "does not assemble", "failed")
+#: The fates of a device that could not be measured (no exponents, no angles).
+UNMEASURED = ("does not assemble", "failed")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -48,18 +54,24 @@ class Settings:
     ``ortho_time``). blocks : segments / batches of the error bars. tangent_transient : time the
     spectrum's random frame aligns before averaging (the analysis' default, 0.05 T, is too short
     for a short T: the frame has not converged and lambda2 comes out beside lambda1).
+    angle_align : alignment time of the angle criterion's forward vector before the recorded span
+    and of its adjoint after it (not recorded). The analysis' default, min(0.1 T, 100), is 2 time
+    units at T = 20: the ideal twin's smallest angle then comes out near zero (0.006 rad, law (15),
+    mu = 0.12) where aligned vectors give 0.26; over the same span 40 and 80 give the same angles to
+    1e-3 rad and 20 does not (docs/robustness.md, "Alignment").
     """
 
     T: float = 40.0
     transient: float = 150.0
     settle: float = 30.0
     tangent_transient: float = 10.0
+    angle_align: float = ANGLE_ALIGN
     dt: float = 0.01
     ortho_every: int = 10
     blocks: int = 5
 
     def __post_init__(self) -> None:
-        for name in ("T", "transient", "settle", "tangent_transient", "dt"):
+        for name in ("T", "transient", "settle", "tangent_transient", "angle_align", "dt"):
             v = getattr(self, name)
             positive = name in ("T", "dt")
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
@@ -76,7 +88,7 @@ class Settings:
 
     def engine_steps(self, timestep: float = 1e-3) -> float:
         """Engine steps of one device, nominal runs only (the tangent maps add their finite differences)."""
-        a = min(0.1 * self.T, 100.0)
+        a = self.angle_align
         b = self.tangent_transient
         return (self.transient + 3 * self.settle + b + 2 * self.T + 2 * (a + self.T + a)) / timestep
 
@@ -96,7 +108,7 @@ def device(case: Case, imperfections: Imperfections | None, **twin: Any):
 def fate(rec: dict[str, Any], case: Case) -> str:
     """The fate of a measured device (see the module docstring)."""
     if "error" in rec:
-        return "failed"
+        return "does not assemble" if "do not assemble" in rec["error"] else "failed"
     if rec["W_mean"] < W_REST_FRACTION * case.mu / case.nu:
         return "rest"
     lam, err = rec["lyapunov"][0], rec["lyapunov_err"][0]
@@ -107,8 +119,16 @@ def fate(rec: dict[str, Any], case: Case) -> str:
     return "hyperbolic"
 
 
+def fate_of(rec: dict[str, Any]) -> str:
+    """The fate of a stored record (one stored before "does not assemble" existed reads so from its error)."""
+    f = rec.get("fate", "failed")
+    if f == "failed" and "do not assemble" in str(rec.get("error", "")):
+        return "does not assemble"
+    return f
+
+
 def measure(case: Case, imperfections: Imperfections | None, settings: Settings, seed: int) -> dict[str, Any]:
-    """Measure one device; a failing engine gives ``{"fate": "failed", "error": ...}``.
+    """Measure one device; a failing engine gives ``{"fate": "failed", "error": ...}``, a geometry without closure ``"does not assemble"``.
 
     The ideal twin runs ``transient`` from ``initial_state(seed)`` onto its attractor; the device
     starts there (the question is whether the attractor survives the imperfections, not whether
@@ -138,10 +158,11 @@ def measure(case: Case, imperfections: Imperfections | None, settings: Settings,
         orbit = analysis.sample_orbit(sys_, x0, dt=s.dt, T=s.T, every=s.ortho_every)
         W = np.asarray(sys_.observe(orbit.X)["W"], dtype=float)
         wm = batch_means(W, s.blocks, np.mean)
-        ang = analysis.hyperbolicity_angles(sys_, x0, dt=s.dt, T=s.T, every=s.ortho_every, seed=seed)
+        ang = analysis.hyperbolicity_angles(sys_, x0, dt=s.dt, T=s.T, every=s.ortho_every, seed=seed,
+                                            forward_transient=s.angle_align, backward_transient=s.angle_align)
     except (TwinInstabilityError, ValueError, FloatingPointError) as exc:
         rec.update(error=f"{type(exc).__name__}: {str(exc).splitlines()[0][:300]}")
-        rec["fate"] = "failed"
+        rec["fate"] = fate(rec, case)
         rec["wall_s"] = time.perf_counter() - t0
         return rec
     rec.update(

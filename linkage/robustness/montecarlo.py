@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from linkage.robustness.measure import FATES, Settings, measure
+from linkage.robustness.measure import FATES, UNMEASURED, Settings, fate_of, measure
 from linkage.robustness.runner import DeviceStore, run_devices
 from linkage.robustness.tolerances import Case, Tolerances
 
@@ -70,16 +70,16 @@ def summarize(case: Case, tol: Tolerances, settings: Settings, seed: int, device
               ideal: list[dict[str, Any]]) -> dict[str, Any]:
     """The Monte Carlo's summary: fractions with Wilson intervals, lambda1 and phi_q001 statistics."""
     n = len(devices)
-    fates = [d["fate"] for d in devices]
-    ok = [d for d in devices if d["fate"] != "failed"]
+    fates = [fate_of(d) for d in devices]
+    ok = [d for d in devices if fate_of(d) not in UNMEASURED]
     nh = fates.count("hyperbolic")
     nc = nh + fates.count("chaotic, not hyperbolic")
     lo, hi = wilson(nh, n) if n else (math.nan, math.nan)
     clo, chi = wilson(nc, n) if n else (math.nan, math.nan)
     lam = np.array([d["lyapunov"][0] for d in ok]) if ok else np.array([])
     q = np.array([d["phi_q001"] for d in ok]) if ok else np.array([])
-    iq = np.array([d["phi_q001"] for d in ideal if d["fate"] != "failed"])
-    il = np.array([d["lyapunov"][0] for d in ideal if d["fate"] != "failed"])
+    iq = np.array([d["phi_q001"] for d in ideal if fate_of(d) not in UNMEASURED])
+    il = np.array([d["lyapunov"][0] for d in ideal if fate_of(d) not in UNMEASURED])
     return {
         "system": "twin", "case": case.as_dict(), "samples": n, "seed": int(seed),
         "fraction_hyperbolic": nh / n if n else math.nan, "ci_low": lo, "ci_high": hi,

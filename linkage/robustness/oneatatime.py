@@ -12,16 +12,16 @@ import math
 import os
 from typing import Any
 
-from linkage.robustness.measure import Settings, measure
+from linkage.robustness.measure import Settings, fate_of, measure
 from linkage.robustness.runner import DeviceStore, run_devices
 from linkage.robustness.tolerances import FAMILIES, Case, family_imperfections
 
 #: Quick levels of each family (its unit: FAMILIES), from realistic to where the attractor changes.
 QUICK_LEVELS: dict[str, tuple[float, ...]] = {
-    "axle": (0.01, 0.03), "pin_radius": (0.1, 0.3), "rod_length": (0.01, 0.03),
-    "disk_inertia": (0.1, 0.3), "rod_mass": (1.0, 3.0), "axle_friction": (0.1, 0.3),
-    "pin_friction": (0.1, 0.3), "axle_damping": (0.1, 0.3), "mu_spread": (0.1, 0.3),
-    "nu_spread": (0.1, 0.3),
+    "axle": (0.01, 0.03, 0.1), "pin_radius": (0.1, 0.3, 0.6), "rod_length": (0.01, 0.03, 0.1),
+    "disk_inertia": (0.1, 0.3, 0.6), "rod_mass": (1.0, 3.0, 10.0), "axle_friction": (0.1, 0.3, 1.0),
+    "pin_friction": (0.1, 0.3, 1.0), "axle_damping": (0.1, 0.3, 1.0), "mu_spread": (0.1, 0.3, 0.6),
+    "nu_spread": (0.1, 0.3, 0.6),
 }
 #: Full levels (``--full``): more points along each family.
 FULL_LEVELS: dict[str, tuple[float, ...]] = {
@@ -82,11 +82,11 @@ def where_lost(ideal: dict[str, Any], rows: list[dict[str, Any]]) -> dict[str, A
     ``{"last_hyperbolic": level or None, "first_lost": level or None, "fate": the fate there}``;
     level 0 is ``ideal``. None for ``first_lost`` means hyperbolic at every level measured.
     """
-    last = 0.0 if ideal.get("fate") == "hyperbolic" else None
+    last = 0.0 if fate_of(ideal) == "hyperbolic" else None
     for r in rows:
-        if r.get("fate") == "hyperbolic":
+        if fate_of(r) == "hyperbolic":
             if last is not None:
                 last = r["level"]
         else:
-            return {"last_hyperbolic": last, "first_lost": r["level"], "fate": r.get("fate")}
+            return {"last_hyperbolic": last, "first_lost": r["level"], "fate": fate_of(r)}
     return {"last_hyperbolic": last, "first_lost": None, "fate": None}

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from linkage.catalog import R_PIN_DEFAULT
-from linkage.robustness.figures import loss_table, mc_table
+from linkage.robustness.figures import family_table, loss_table, mc_table
 
 #: The results file of the docs preset, in the repository's docs folder.
 ROOT = Path(__file__).resolve().parents[2]
@@ -69,11 +69,17 @@ def si_sentence(data: dict[str, Any]) -> str:
 
 def readme_lines(data: dict[str, Any]) -> list[str]:
     """The lines of the README's robustness section that carry numbers (each must appear verbatim)."""
-    lines = [headline(data), *mc_table(data["monte_carlo"]), *loss_table(data["one_at_a_time"])]
+    lines = [headline(data), *mc_table(data["monte_carlo"]), *loss_table(data["one_at_a_time"], _tolerances(data))]
     if data.get("budget"):
         lines.append(budget_sentence(data))
     lines.append(si_sentence(data))
     return lines
+
+
+def _tolerances(data: dict[str, Any]) -> dict[str, float] | None:
+    """The default tolerances the study ran at (those of its first Monte Carlo case)."""
+    first = next(iter(data["monte_carlo"].values()), {})
+    return first.get("tolerances")
 
 
 def check(data: dict[str, Any]) -> None:
@@ -105,6 +111,52 @@ def block(data: dict[str, Any]) -> str:
                  f"{data['load_avg'][0]:.1f} at its end.)")
     parts.append(END)
     return "\n".join(parts)
+
+
+def devices_block(data: dict[str, Any]) -> str:
+    """docs/robustness.md's table of every device of the one-at-a-time sweep (markdown, no markers)."""
+    check(data)
+    return ("Every device of the one-at-a-time sweep (± standard errors over the run's segments; all from "
+            "the same start):\n\n" + "\n".join(family_table(data["one_at_a_time"])) + "\n")
+
+
+def findings(data: dict[str, Any]) -> str:
+    """docs/robustness.md's findings in sentences: where each family loses hyperbolicity or assembly, and what its largest level does."""
+    from linkage.catalog import TOLERANCE_DEFAULTS
+    from linkage.robustness.figures import times_tolerance
+    from linkage.robustness.measure import fate_of
+
+    check(data)
+    oat = data["one_at_a_time"]
+    tol = _tolerances(data) or TOLERANCE_DEFAULTS
+    ideal = oat["ideal"]
+    lost, geometry, kept = [], [], []
+    for fam, rows in oat["families"].items():
+        loss = oat["loss"][fam]
+        last = loss["last_hyperbolic"]
+        if loss["first_lost"] is None:
+            top = max(rows, key=lambda r: r["level"])
+            kept.append(f"{fam} up to {top['level']:g} ({times_tolerance(fam, top['level'], tol)}× its "
+                        f"tolerance: ⟨W⟩ {top['W_mean']:.4f} ± {top['W_err']:.4f}, λ1 {top['lyapunov'][0]:.3f} ± "
+                        f"{top['lyapunov_err'][0]:.3f}, q0.1 % {math.degrees(top['phi_q001']):.1f}°)")
+            continue
+        there = next(r for r in rows if r["level"] == loss["first_lost"])
+        f = fate_of(there)
+        if f == "does not assemble":
+            geometry.append(f"{fam} at {loss['first_lost']:g} (hyperbolic at {last:g})")
+        else:
+            extra = (f", λ1 {there['lyapunov'][0]:.3f} ± {there['lyapunov_err'][0]:.3f}, q0.1 % "
+                     f"{math.degrees(there['phi_q001']):.1f}°" if "lyapunov" in there else "")
+            lost.append(f"{fam} between {last:g} and {loss['first_lost']:g} ({f} there{extra})")
+    c = oat["case"]
+    out = [f"One at a time (law ({'18' if c['torque'] == 'self' else '15'}), μ = {c['mu']:g}; the ideal twin: "
+           f"⟨W⟩ {ideal['W_mean']:.4f} ± {ideal['W_err']:.4f}, λ1 {ideal['lyapunov'][0]:.3f} ± "
+           f"{ideal['lyapunov_err'][0]:.3f}, q0.1 % {math.degrees(ideal['phi_q001']):.1f}°):", ""]
+    out.append("- hyperbolicity lost: " + ("; ".join(lost) if lost else "by no family within the levels run") + ".")
+    if geometry:
+        out.append("- the mechanism no longer assembles (the geometry's own refusal): " + "; ".join(geometry) + ".")
+    out.append("- chaotic and hyperbolic at every level run: " + "; ".join(kept) + ".")
+    return "\n".join(out) + "\n"
 
 
 def write_figures(data: dict[str, Any], folder: Path = ROOT / "docs" / "figures") -> list[Path]:

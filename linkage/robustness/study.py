@@ -38,18 +38,21 @@ class Preset:
 
 
 #: The resolutions: ``tiny`` (the report's smoke test: numbers without meaning), ``report`` (the
-#: quick report's section, about a minute of one core: 56 s measured), ``docs`` (the numbers of
-#: docs/robustness.md, about half an hour of one core), ``full`` (``linkage report --full``).
+#: quick report's section, 6 devices, a few minutes of one core), ``docs`` (the numbers of
+#: docs/robustness.md, about an hour of each of 2 cores: ~28 s per device, 136 devices), ``full``
+#: (``linkage report --full``: 250 devices of ~45 s, about 1.5 hours on 2 cores; 200 devices per
+#: case at T = 400 would take about a day).
 PRESETS: dict[str, Preset] = {
-    "tiny": Preset("tiny", 1, Settings(T=1.0, transient=2.0, settle=1.0, tangent_transient=0.3, blocks=2),
+    "tiny": Preset("tiny", 1, Settings(T=1.0, transient=2.0, settle=1.0, tangent_transient=0.3, angle_align=0.3,
+                                         blocks=2),
                    {"axle_friction": (0.3,)}, (), 0, cases=CASES[:1], ideal_seeds=1),
     "report": Preset("report", 3, Settings(T=10.0, transient=100.0, settle=10.0, tangent_transient=5.0),
                      {"axle": (0.03,), "axle_friction": (0.3,)}, (), 0, cases=CASES[:1], ideal_seeds=1),
-    "docs": Preset("docs", 10, Settings(T=20.0, transient=150.0, settle=15.0, tangent_transient=8.0),
-                   QUICK_LEVELS, (3.0, 10.0), 4, ideal_seeds=5),
-    "full": Preset("full", 200, Settings(T=400.0, transient=300.0, settle=50.0, tangent_transient=50.0,
-                                         blocks=10),
-                   FULL_LEVELS, (2.0, 3.0, 5.0, 10.0), 60, ideal_seeds=10),
+    "docs": Preset("docs", 20, Settings(T=20.0, transient=150.0, settle=15.0, tangent_transient=8.0),
+                   QUICK_LEVELS, (3.0, 10.0), 10, ideal_seeds=5),
+    "full": Preset("full", 40, Settings(T=40.0, transient=300.0, settle=30.0, tangent_transient=20.0,
+                                        blocks=10),
+                   FULL_LEVELS, (3.0, 10.0), 20, ideal_seeds=10),
 }
 
 

@@ -133,6 +133,15 @@ FAMILIES: dict[str, tuple[tuple[str, ...], str, tuple[float, float, float]]] = {
 }
 
 
+#: The Monte Carlo tolerance (a field of :class:`Tolerances`, the same unit as the family's
+#: level) that bounds each family's imperfection: a level over it says how many times the
+#: default bound the family was pushed.
+FAMILY_TOLERANCE: dict[str, str] = {
+    "axle": "axle", "pin_radius": "pin_radius", "rod_length": "rod_length", "disk_inertia": "disk_inertia",
+    "rod_mass": "rod_mass", "axle_friction": "friction", "pin_friction": "friction",
+    "axle_damping": "damping", "mu_spread": "mu", "nu_spread": "nu",
+}
+
 def family_imperfections(family: str, level: float, case: Case) -> Imperfections:
     """The device of one-at-a-time family ``family`` at ``level`` (see :data:`FAMILIES`)."""
     if family not in FAMILIES:

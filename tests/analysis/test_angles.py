@@ -32,6 +32,22 @@ def test_linear_map_angle_is_the_angle_between_its_eigenvectors(alpha):
     assert r.lambda1_adjoint == pytest.approx(math.log(2.0), abs=1e-12)
 
 
+def test_alignment_efolds_tell_when_the_end_angles_are_converged():
+    """With a neutral second direction (as for a flow) the vectors converge at rate lambda1 itself."""
+    from analysis.angles import ALIGN_EFOLDS_MIN
+
+    A, _ = skewed_map([0.3], [2.0, 1.0])  # lambda1 = ln 2, lambda2 = 0
+    short = hyperbolicity_angles(ts.linear_map(A), dt=1.0, T=20, every=1, forward_transient=1,
+                                 backward_transient=2, seed=3)
+    long = hyperbolicity_angles(ts.linear_map(A), dt=1.0, T=20, every=1, forward_transient=30,
+                                backward_transient=30, seed=3)
+    assert short.alignment_efolds == pytest.approx(short.lambda1_forward * 1.0, rel=1e-12)  # the shorter end
+    assert short.summary()["alignment_efolds"] == short.alignment_efolds
+    assert short.alignment_efolds < ALIGN_EFOLDS_MIN < long.alignment_efolds
+    assert np.max(np.abs(short.phi - 0.3)) > 1e-3     # the end angles are off
+    np.testing.assert_allclose(long.phi, 0.3, atol=1e-7)
+
+
 def test_three_dimensional_map_angle_to_the_stable_plus_neutral_plane():
     A, S = skewed_map([0.7, 1.1], [1.8, 1.0, 0.4])
     e = S / np.linalg.norm(S, axis=0)

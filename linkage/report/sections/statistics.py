@@ -396,7 +396,7 @@ def angle_histograms(ctx: Context) -> Section:
             try:
                 a = T.angles(ctx, "fig09_twin_mu0.06", "twin", {**HINGE_SELF, "mu": 0.06}, T=r.twin_angle_T,
                              transient=r.angle_transient, interval=r.twin_angle_interval or r.ortho_time,
-                             dt=TWIN_DT)
+                             dt=TWIN_DT, align=r.twin_angle_align)
                 panels.append((label, a["phi"]))
                 dmin, dq = math.degrees(a["phi_min"]), math.degrees(a["phi_q001"])
                 it.numbers[label] = {"phi_min_deg": dmin, "phi_q001_deg": dq, "n": int(a["n"]),
@@ -406,7 +406,8 @@ def angle_histograms(ctx: Context) -> Section:
                 it.rows.append(Row(label, "(the paper has no twin)",
                                    f"min {dmin:.1f}°, median {math.degrees(a['phi_median']):.1f}°",
                                    f"{angle_verdict(dmin, dq)} ({int(a['n'])} angles over T = "
-                                   f"{r.twin_angle_T:g}, one every {r.twin_angle_interval or r.ortho_time:g})"))
+                                   f"{r.twin_angle_T:g}, one every {r.twin_angle_interval or r.ortho_time:g}, "
+                                   f"{r.twin_angle_align:g} of alignment at each end)"))
             except Exception as exc:
                 twin_failed(it, "angles", exc)
         elif key == "fig09":

@@ -146,3 +146,19 @@ def test_estimates_carry_their_degrees_of_freedom():
     assert err[0] == 0.5 and d[0] == 7.0
     err, d = segment_estimates(steady, np.array([1e-6]))           # merged pairs larger: nseg/2 - 1
     assert err[0] > 1e-6 and d[0] == 3.0
+
+
+def test_massive_orbits_observe_the_disks_energy_like_the_other_models():
+    """W of every model is the disks' kinetic energy: massive's total (rods included) is kept apart."""
+    from linkage.compare.common import attractor_point, make_model, spec, start_state
+    from linkage.compare.statistics import orbit_part
+
+    x_h = attractor_point("energy", 0.12, 1.5, seed=0, transient=50.0)
+    s = spec("massive", r=0.2)
+    out = orbit_part(s, "energy", 0.12, 1.5, x_h, T=4.0, transient=0.0, h=0.2)
+    system = make_model(s, "energy", 0.12, 1.5)
+    x0 = start_state(s, system, x_h)
+    obs = system.observe(x0[None, :])
+    assert out["W"][0] == pytest.approx(obs["W_disks"][0], rel=1e-12)
+    # the rods carry kinetic energy too, O(m r^2): total above the disks' share, by less than 1 %
+    assert np.all(out["W_total"] > out["W"]) and np.all(out["W_total"] < 1.01 * out["W"])

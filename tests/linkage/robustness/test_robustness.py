@@ -18,7 +18,7 @@ from linkage.robustness.runner import DeviceStore, run_devices
 from linkage.robustness.tolerances import CASES, FAMILIES, Case, Tolerances, family_imperfections
 
 #: A device run short enough for the default suite (its numbers mean nothing physically).
-TINY = Settings(T=1.0, transient=1.0, settle=0.5, tangent_transient=0.3, blocks=2)
+TINY = Settings(T=1.0, transient=1.0, settle=0.5, tangent_transient=0.3, angle_align=0.3, blocks=2)
 CASE = CASES[0]
 
 
@@ -108,9 +108,29 @@ def test_small_imperfections_keep_the_ideal_twins_numbers_within_error_bars():
         err = math.hypot(ideal["lyapunov_err"][k], small["lyapunov_err"][k])
         assert abs(small["lyapunov"][k] - ideal["lyapunov"][k]) < 4 * err + 1e-3
     assert small["W_mean"] == pytest.approx(ideal["W_mean"], abs=4 * math.hypot(ideal["W_err"], small["W_err"]))
-    # (not the fates: the orbits part after a few Lyapunov times, and the smallest of 400 angles is
-    # an extreme of each orbit; at seed 5 the ideal twin's is 0.42 degrees, the device's 11.0)
+    # (not the smallest angles one to one: the orbits part after a few Lyapunov times, and the
+    # smallest of 400 angles is an extreme of each orbit)
     assert ideal["fate"] != "regular" and small["fate"] != "regular"
+
+
+@pytest.mark.slow
+def test_the_ideal_twins_angles_are_converged_at_the_default_alignment():
+    """Over one recorded span, alignment 40 and 80 give the same angles; 20 does not (law (15), mu = 0.12)."""
+    import analysis
+    from linkage.robustness.measure import ANGLE_ALIGN, device
+
+    case = Case("energy", 0.12, 1.5)
+    seed = mcm.device_seeds(0, 2)[1]
+    s = device(case, None)
+    x0 = s.advance(s.initial_state(seed), 0.0, 0.01, 16500)
+
+    def phi(align, shift):  # the recorded span starts 80 time units after x0 in every run
+        return analysis.hyperbolicity_angles(s, x0, dt=0.01, T=20.0, every=10, seed=seed, transient=shift,
+                                             forward_transient=align, backward_transient=align).phi
+
+    ref = phi(80.0, 0.0)
+    assert np.max(np.abs(phi(ANGLE_ALIGN, 80.0 - ANGLE_ALIGN) - ref)) < 2e-3
+    assert np.max(np.abs(phi(20.0, 60.0) - ref)) > 2e-2       # measured: 0.2 rad at the span's end
 
 
 def test_monte_carlo_resumes_from_its_store(tmp_path, monkeypatch):
@@ -156,7 +176,8 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
 
 def test_command_prints_the_documented_json_fields(tmp_path):
     r = _cli("--system", "twin", "--samples", "1", "--T", "1", "--transient", "1", "--settle", "0.5", "--seed",
-             "2", "--ideal-seeds", "1", "--inline", "--json", "--quiet", "--out", str(tmp_path / "mc"))
+             "2", "--ideal-seeds", "1", "--angle-align", "0.3", "--inline", "--json", "--quiet", "--out",
+             str(tmp_path / "mc"))
     assert r.returncode == 0, r.stderr
     data = json.loads(r.stdout)
     for key in ("samples", "fraction_hyperbolic", "ci_low", "ci_high", "fraction_chaotic", "lambda1_mean",
@@ -172,6 +193,7 @@ def test_command_prints_the_documented_json_fields(tmp_path):
     (("--T", "0"), "--T must be"),
     (("--T", "1e9"), "--max-steps"),
     (("--samples", "0"), "samples"),
+    (("--angle-align", "-1"), "--angle-align"),
 ])
 def test_command_refuses_bad_input_in_one_line(args, words):
     r = _cli("--inline", "--quiet", *args)

@@ -1,0 +1,102 @@
+"""The generated numbers of docs/massive.md, docs/systems.md and the model's README follow their results files."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "docs" / "results"
+
+
+def _module(name: str):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def dm():
+    return _module("docnumbers_massive")
+
+
+@pytest.fixture(scope="module")
+def dr():
+    return _module("docresults_massive")
+
+
+@pytest.fixture
+def results(tmp_path):
+    """A copy of the results files this plugin reads."""
+    out = tmp_path / "results"
+    out.mkdir()
+    for name in ("massive_checks.json", "huntmackay_full.json", "huntmackay_quick.json"):
+        shutil.copy(RESULTS / name, out / name)
+    return out
+
+
+def _edit(path: Path, change) -> None:
+    data = json.loads(path.read_text())
+    change(data)
+    path.write_text(json.dumps(data))
+
+
+@pytest.mark.parametrize("file, block, change", [
+    ("massive_checks.json", "massive-rod-share", lambda d: d["parts"]["massive"]["rod_share_r0.1"].update(median=5e-5)),
+    ("massive_checks.json", "massive-mlimit", lambda d: d["parts"]["massive"]["mlimit_self"]["dist"].__setitem__(1, 1e-9)),
+    ("massive_checks.json", "systems-dop853", lambda d: d["parts"]["systems"]["dop853_geodesic"].update(accepted=9999)),
+    ("massive_checks.json", "model-viewer", lambda d: d["parts"]["model"].update(W_start=0.02)),
+    ("huntmackay_full.json", "huntmackay-full", lambda d: d["numbers"]["kappa"][0].__setitem__(0, 0.9)),
+    ("huntmackay_full.json", "huntmackay-edge", lambda d: d["numbers"]["phi_min"][-1].__setitem__(0, 0.5)),
+    ("huntmackay_full.json", "huntmackay-resolutions", lambda d: d.update(wall_s=1234.0)),
+    ("huntmackay_quick.json", "huntmackay-quick", lambda d: d["numbers"]["kappa"][0].__setitem__(0, 0.5)),
+])
+def test_a_changed_result_changes_its_block(dm, results, file, block, change):
+    before = dm.GENERATORS[block](results)
+    _edit(results / file, change)
+    assert dm.GENERATORS[block](results) != before
+
+
+@pytest.mark.parametrize("block, command", [
+    ("massive-checks", "docresults_massive.py"),
+    ("huntmackay-full", "linkage report --full --only huntmackay"),
+    ("huntmackay-quick", "linkage report --only huntmackay"),
+])
+def test_a_missing_results_file_names_the_command_that_writes_it(dm, tmp_path, block, command):
+    with pytest.raises(FileNotFoundError, match=command):
+        dm.GENERATORS[block](tmp_path)
+
+
+def test_a_missing_part_names_the_option_that_computes_it(dm, results):
+    _edit(results / "massive_checks.json", lambda d: d["parts"].pop("systems"))
+    with pytest.raises(KeyError, match="--only systems"):
+        dm.GENERATORS["systems-dop853"](results)
+
+
+def test_the_map_is_copied_from_a_complete_report_only(dr, tmp_path):
+    full = json.loads((RESULTS / "huntmackay_full.json").read_text())
+    res = {"complete": True, "started": "2026-01-01T00:00:00", "cpu_count": 2, "load_avg": [1.0, 1.0, 1.0],
+           "versions": {}, "host": "h", "resolution": {"name": "tiny"},
+           "sections": [{"key": "huntmackay", "status": "ok", "wall_s": 3.0}],
+           "numbers": {"huntmackay_map": {**full["numbers"], "extra": [1, 2]}}}
+    (tmp_path / "results.json").write_text(json.dumps(res))
+    path = dr.from_report(tmp_path, "a note", out_dir=tmp_path)
+    out = json.loads(path.read_text())
+    assert path.name == "huntmackay_tiny.json"
+    assert out["numbers"]["kappa"] == full["numbers"]["kappa"] and "extra" not in out["numbers"]
+    assert (out["wall_s"], out["note"], out["resolution"]) == (3.0, "a note", "tiny")
+    res["complete"] = False
+    (tmp_path / "results.json").write_text(json.dumps(res))
+    with pytest.raises(SystemExit, match="incomplete"):
+        dr.from_report(tmp_path, out_dir=tmp_path)
+
+
+def test_an_unknown_part_is_refused_before_any_work(dr, tmp_path):
+    with pytest.raises(SystemExit, match="unknown part"):
+        dr.run_parts(["nope"], tmp_path / "checks.json")
+    assert not (tmp_path / "checks.json").exists()
