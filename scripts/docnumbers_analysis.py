@@ -3,7 +3,7 @@
 A plugin of ``scripts/docnumbers.py``: each function of ``GENERATORS`` takes the results folder
 (``docs/results/``) and returns the Markdown of its block. The results files and what writes them:
 
-- ``analysis_validation.json``: ``nice -n 19 .venv/bin/python scripts/docresults_analysis.py`` (every
+- ``analysis_validation.json``: ``.venv/bin/python scripts/docresults_analysis.py`` (every
   row; ``--only NAME`` or ``--group twin`` reruns some and merges them);
 - ``report_quick.json``: ``.venv/bin/linkage report --out report`` then
   ``.venv/bin/python scripts/docnumbers.py --from-report report``;
@@ -22,7 +22,7 @@ import numpy as np
 
 #: The command that writes each results file.
 COMMANDS = {
-    "analysis_validation": "nice -n 19 .venv/bin/python scripts/docresults_analysis.py",
+    "analysis_validation": ".venv/bin/python scripts/docresults_analysis.py",
     "report_quick": ".venv/bin/linkage report --out report && .venv/bin/python scripts/docnumbers.py "
                     "--from-report report",
     "bench_analysis": ".venv/bin/python bench/bench_analysis.py --T 1000 --runs 5 "

@@ -17,14 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-MAKE_CHECKS = "nice -n 19 .venv/bin/python scripts/docresults_massive.py"
+MAKE_CHECKS = ".venv/bin/python scripts/docresults_massive.py"
 #: The command that writes each results file.
 COMMANDS = {
     "massive_checks": MAKE_CHECKS,
-    "huntmackay_full": "nice -n 19 .venv/bin/linkage report --full --only huntmackay --no-video --out /tmp/hm_full "
-                       f"&& {MAKE_CHECKS} --from-report /tmp/hm_full",
-    "huntmackay_quick": "nice -n 19 .venv/bin/linkage report --only huntmackay --no-video --out /tmp/hm_quick "
-                        f"&& {MAKE_CHECKS} --from-report /tmp/hm_quick",
+    "huntmackay_full": ".venv/bin/linkage report --full --only huntmackay --no-video --out out/hm_full "
+                       f"&& {MAKE_CHECKS} --from-report out/hm_full",
+    "huntmackay_quick": ".venv/bin/linkage report --only huntmackay --no-video --out out/hm_quick "
+                        f"&& {MAKE_CHECKS} --from-report out/hm_quick",
 }
 #: Rod masses of the edge table (the values of the plain sweep of docs/massive.md).
 EDGE_M = (0.0, 0.1, 0.2, 0.3)

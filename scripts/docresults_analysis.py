@@ -6,9 +6,9 @@ comes from a run here (group ``analysis`` or ``twin``), through the public API (
 ``linkage.registry.make_system`` systems and on the analysis test systems of
 ``tests/analysis/testsystems.py``, loaded by path: they have no public home). Usage::
 
-    nice -n 19 .venv/bin/python scripts/docresults_analysis.py               # every row (minutes)
-    nice -n 19 .venv/bin/python scripts/docresults_analysis.py --group twin  # the twin rows only
-    nice -n 19 .venv/bin/python scripts/docresults_analysis.py --only lorenz --only maps
+    .venv/bin/python scripts/docresults_analysis.py               # every row (minutes)
+    .venv/bin/python scripts/docresults_analysis.py --group twin  # the twin rows only
+    .venv/bin/python scripts/docresults_analysis.py --only lorenz --only maps
 
 Each row records its numbers with their parameters, seed, wall time, load, date and versions;
 ``--only``/``--group`` rerun some rows and merge them into the file (written atomically). Progress

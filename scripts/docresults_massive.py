@@ -3,9 +3,9 @@
 Usage (every computation is cheap, seconds to a few minutes; run them beside other jobs under
 ``nice``)::
 
-    nice -n 19 .venv/bin/python scripts/docresults_massive.py                   # every part
-    nice -n 19 .venv/bin/python scripts/docresults_massive.py --only fidelity   # one part
-    nice -n 19 .venv/bin/python scripts/docresults_massive.py --from-report DIR # the (r, m) map
+    .venv/bin/python scripts/docresults_massive.py                   # every part
+    .venv/bin/python scripts/docresults_massive.py --only fidelity   # one part
+    .venv/bin/python scripts/docresults_massive.py --from-report DIR # the (r, m) map
 
 The parts (:data:`PARTS`) go into ``docs/results/massive_checks.json``, each with its date, wall
 time, load and library versions; a part run again replaces only its own entry. ``--from-report``
