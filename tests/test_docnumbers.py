@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -13,11 +12,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def dn():
-    spec = importlib.util.spec_from_file_location("docnumbers", ROOT / "scripts" / "docnumbers.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def dn(script):
+    return script("docnumbers")
 
 
 def test_every_generated_block_matches_its_results(dn):

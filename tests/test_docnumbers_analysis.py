@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -13,21 +12,14 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results"
 
 
-def _module(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+@pytest.fixture(scope="module")
+def dna(script):
+    return script("docnumbers_analysis")
 
 
 @pytest.fixture(scope="module")
-def dna():
-    return _module(ROOT / "scripts" / "docnumbers_analysis.py", "docnumbers_analysis")
-
-
-@pytest.fixture(scope="module")
-def dra():
-    return _module(ROOT / "scripts" / "docresults_analysis.py", "docresults_analysis")
+def dra(script):
+    return script("docresults_analysis")
 
 
 def _set(path: tuple, value):

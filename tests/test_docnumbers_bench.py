@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -13,16 +12,9 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results"
 
 
-def _module(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 @pytest.fixture(scope="module")
-def dnb():
-    return _module(ROOT / "scripts" / "docnumbers_bench.py", "docnumbers_bench")
+def dnb(script):
+    return script("docnumbers_bench")
 
 
 def _row(data, system, cls, method):
@@ -109,9 +101,9 @@ def test_the_kernel_verdict_counts_the_runs(dnb, tmp_path):
     assert f"met in {n - 2} of {n}" in table
 
 
-@pytest.mark.parametrize("script", ["bench_analysis", "bench_spice"])
-def test_record_into_a_missing_folder_is_refused_before_any_work(script, tmp_path, capsys):
-    mod = _module(ROOT / "bench" / f"{script}.py", f"{script}_under_test")
+@pytest.mark.parametrize("name", ["bench_analysis", "bench_spice"])
+def test_record_into_a_missing_folder_is_refused_before_any_work(name, script, tmp_path, capsys):
+    mod = script(name, f"{name}_under_test", folder="bench")
     target = tmp_path / "no-such-folder" / "out.json"
     with pytest.raises(SystemExit) as exc:
         mod.main(["--record", str(target)])
@@ -122,9 +114,9 @@ def test_record_into_a_missing_folder_is_refused_before_any_work(script, tmp_pat
     assert not target.parent.exists()
 
 
-@pytest.mark.parametrize("script", ["bench_analysis", "bench_spice"])
-def test_record_writes_atomically(script, tmp_path):
-    mod = _module(ROOT / "bench" / f"{script}.py", f"{script}_under_test")
+@pytest.mark.parametrize("name", ["bench_analysis", "bench_spice"])
+def test_record_writes_atomically(name, script, tmp_path):
+    mod = script(name, f"{name}_under_test", folder="bench")
     target = tmp_path / "out.json"
     target.write_text("old")
     mod.write_atomic(target, {"a": [1.5, 2]})

@@ -8,7 +8,6 @@ checks the generators, ``tests/test_docnumbers.py`` checks the real tables again
 from __future__ import annotations
 
 import copy
-import importlib.util
 import json
 import re
 from pathlib import Path
@@ -20,11 +19,8 @@ SMOKE = ROOT / "tests" / "data" / "compare_smoke.json"
 
 
 @pytest.fixture(scope="module")
-def dc():
-    spec = importlib.util.spec_from_file_location("docnumbers_compare", ROOT / "scripts" / "docnumbers_compare.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def dc(script):
+    return script("docnumbers_compare")
 
 
 @pytest.fixture(scope="module")
@@ -188,10 +184,8 @@ def test_the_rounding_is_docnumbers_pm(dc):
     assert dc.val({"value": 0.1385, "err": 0.0012}) == "0.1385 ± 0.0012"
 
 
-def test_docnumbers_loads_the_generators_and_reads_its_results_folder(smoke, tmp_path, monkeypatch):
-    spec = importlib.util.spec_from_file_location("docnumbers_t", ROOT / "scripts" / "docnumbers.py")
-    dn = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(dn)
+def test_docnumbers_loads_the_generators_and_reads_its_results_folder(smoke, tmp_path, monkeypatch, script):
+    dn = script("docnumbers", "docnumbers_t")
     monkeypatch.setattr(dn, "RESULTS", _folder(tmp_path, smoke))
     text = "<!-- numbers:compare-verdicts -->\nstale\n<!-- /numbers:compare-verdicts -->"
     new, changed = dn.render(text)

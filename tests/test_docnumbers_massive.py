@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -13,21 +12,14 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results"
 
 
-def _module(name: str):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+@pytest.fixture(scope="module")
+def dm(script):
+    return script("docnumbers_massive")
 
 
 @pytest.fixture(scope="module")
-def dm():
-    return _module("docnumbers_massive")
-
-
-@pytest.fixture(scope="module")
-def dr():
-    return _module("docresults_massive")
+def dr(script):
+    return script("docresults_massive")
 
 
 @pytest.fixture
