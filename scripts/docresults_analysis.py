@@ -172,59 +172,30 @@ def row_angles() -> dict:
     }
 
 
-def rotating_frame_exponents(mu: float, nu: float = NU) -> np.ndarray:
-    """Floquet exponents of the uniform rotation of (21) from its co-rotating frame (derived by hand)."""
-    w = math.sqrt(mu / nu)
-    J = np.array([[0.0, -1.0], [1.0, 0.0]])
-    I2 = np.eye(2)
-    K = w * w * I2 - 2 * mu * w * J - 1.5 * np.diag([1.0, 0.0])
-    A = np.block([[np.zeros((2, 2)), I2], [K, -(2 * w * J + 2 * mu * I2)]])
-    return np.sort(np.concatenate([np.linalg.eigvals(A).real, [0.0, -2 * mu]]))[::-1]
-
-
 def row_floquet() -> dict:
     """The uniform rotation of (21): Floquet exponents against the co-rotating frame, and μ_c."""
     import analysis
-    from linkage.registry import make_system
+    from linkage.reduced.rotation import (
+        FLOQUET_DT,
+        floquet_at,
+        mu_c_closed_form,
+        rotating_frame_exponents,
+    )
 
     def floq(mu):
-        s = make_system("potential", mu=mu, nu=NU)
-        w = math.sqrt(mu / NU)
-        x0 = np.array([0.0, -2 * math.pi / 3, -4 * math.pi / 3, w, w, w])
-        return analysis.floquet_exponents(s, x0, 2 * math.pi / w, dt=0.005, wrap=(0, 1, 2))
+        return floquet_at(mu, NU)
 
     dev = max(float(np.max(np.abs(np.sort(floq(mu).exponents)[::-1] - rotating_frame_exponents(mu))))
               for mu in (0.3, 0.6))
     mu_c = analysis.stability_threshold(lambda m: floq(m).leading, 0.5, 0.6, xtol=1e-9)
-    return {"nu": NU, "dt": 0.005, "max_deviation": dev, "mu_c": float(mu_c), "leading_0534": floq(0.534).leading,
-            "mu_c_closed_form": (-1 / NU + math.sqrt(1 / NU**2 + 24)) / 8}
-
-
-def chaotic_lifetime(mu: float, seed: int, T: float, chunk: float = 100.0, settle: float = 3000.0) -> float:
-    """Time until the orbit of (21) from ``initial_state(seed)`` settles on a uniform rotation (inf if not by T).
-
-    Settled: W within 1e-3 of the rotation's 3 mu / (2 nu) for ``settle`` time units without a break
-    (the protocol of the slow test in ``tests/integration/test_paper_analysis.py``).
-    """
-    import analysis
-    from linkage.registry import make_system
-    s = make_system("potential", mu=mu, nu=NU)
-    Wc = 1.5 * mu / NU
-    x, t, last_off = s.initial_state(seed), 0.0, 0.0
-    while t < T:
-        o = analysis.sample_orbit(s, x, dt=0.02, T=chunk, every=5, t0=t)
-        W = s.observe(o.X, o.t)["W"]
-        x, t = o.X[-1], float(o.t[-1])
-        if np.max(np.abs(W - Wc)) > 1e-3 * Wc:
-            last_off = t
-        elif t - last_off >= settle:
-            return last_off
-    return math.inf
+    return {"nu": NU, "dt": FLOQUET_DT, "max_deviation": dev, "mu_c": float(mu_c), "leading_0534": floq(0.534).leading,
+            "mu_c_closed_form": mu_c_closed_form(NU)}
 
 
 def row_cycle() -> dict:
     """Chaos and the cycle of (21) around μ_c: orbits below stay chaotic, above they end on the cycle."""
     import analysis
+    from linkage.reduced.rotation import chaotic_lifetime
     from linkage.registry import make_system
     below_T, above_T, n_below, n_above = 20000.0, 30000.0, 8, 16
     below = [chaotic_lifetime(0.52, sd, below_T) for sd in range(n_below)]

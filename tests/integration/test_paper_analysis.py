@@ -13,6 +13,7 @@ import pytest
 import analysis
 
 reduced = pytest.importorskip("linkage.reduced", reason="linkage.reduced (the reduced ODEs) is not there yet")
+from linkage.reduced.rotation import chaotic_lifetime, rotating_frame_exponents  # noqa: E402
 from linkage.registry import make_system  # noqa: E402
 
 NU = 1.5
@@ -82,22 +83,6 @@ def test_potential_model_at_mu_039_has_angles_near_zero_the_hinge_model_does_not
         assert a.lambda1_adjoint == pytest.approx(a.lambda1_forward, rel=0.05)
 
 
-def rotating_frame_exponents(mu, nu=NU):
-    """Floquet exponents of theta_k = w t - 2 pi k/3 (w^2 = mu/nu) in model (21), derived by hand.
-
-    Perturbations along (1,1,1): 0 (phase) and -2 mu (d/dv of (mu - nu v^2) v at v = w). In the
-    plane normal to it the coupling -(3/2) n n^T rotates with n at rate w; in the co-rotating frame
-    eta'' + (2 w J + 2 mu) eta' + (-w^2 + 2 mu w J + (3/2) e1 e1^T) eta = 0 has constant coefficients.
-    """
-    w = math.sqrt(mu / nu)
-    J = np.array([[0.0, -1.0], [1.0, 0.0]])
-    I2 = np.eye(2)
-    K = w * w * I2 - 2 * mu * w * J - 1.5 * np.diag([1.0, 0.0])
-    C = -(2 * w * J + 2 * mu * I2)
-    A = np.block([[np.zeros((2, 2)), I2], [K, C]])
-    return np.sort(np.concatenate([np.linalg.eigvals(A).real, [0.0, -2 * mu]]))[::-1]
-
-
 def uniform_rotation_floquet(mu):
     s = make_system("potential", mu=mu, nu=NU)
     w = math.sqrt(mu / NU)
@@ -147,28 +132,6 @@ def test_cli_lyapunov_and_angles_print_their_json_fields(capsys, tmp_path):
 
 
 # ----------------------------------------------------------------------------- slow studies
-
-
-def chaotic_lifetime(mu, seed, T, chunk=100.0, settle=3000.0):
-    """Time until the orbit from ``initial_state(seed)`` settles on a uniform rotation (inf if not by T).
-
-    On any image of the uniform rotation under the model's symmetries (permutations, sign flips of
-    single angles) W = 3 w^2 / 2 = 3 mu / (2 nu) exactly; settled = within 1e-3 of it for
-    ``settle`` time units without a break (longer than the escape time ~ 1/0.0005 just below mu_c
-    is not needed above mu_c, where the cycle attracts).
-    """
-    s = make_system("potential", mu=mu, nu=NU)
-    Wc = 1.5 * mu / NU
-    x, t, last_off = s.initial_state(seed), 0.0, 0.0
-    while t < T:
-        o = analysis.sample_orbit(s, x, dt=0.02, T=chunk, every=5, t0=t)
-        W = s.observe(o.X, o.t)["W"]
-        x, t = o.X[-1], float(o.t[-1])
-        if np.max(np.abs(W - Wc)) > 1e-3 * Wc:
-            last_off = t
-        elif t - last_off >= settle:
-            return last_off
-    return math.inf
 
 
 @pytest.mark.slow

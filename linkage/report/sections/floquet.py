@@ -2,49 +2,19 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
+from linkage.reduced.rotation import FLOQUET_DT, floquet_at, mu_c_closed_form
 from linkage.report import config as C
 from linkage.report import figures as F
 from linkage.report.page import Item, Row
 from linkage.report.tasks import Context, fmt
 
-#: Step of the shooting runs (time units) and the tolerance of mu_c.
-FLOQUET_DT = 0.005
+#: The bracket and the tolerance of mu_c.
 MU_C_BRACKET = (0.5, 0.6)
 MU_C_XTOL = 1e-9
-
-
-def mu_c_closed_form(nu: float) -> float:
-    """The mu where the uniform rotation of (21) turns stable.
-
-    The real co-rotating eigenvalue vanishes where 4 mu^2 + mu / nu = 3/2 (docs/analysis.md).
-    """
-    return (-1.0 / nu + math.sqrt(1.0 / nu**2 + 24.0)) / 8.0
-
-
-def uniform_rotation(mu: float, nu: float):
-    """The potential model (21) and its uniform rotation: ``(system, x0 (6,), period)``.
-
-    The rotation is theta_k = phi - 2 pi k / 3, |theta_dot_k| = sqrt(mu / nu).
-    """
-    from linkage.registry import make_system
-
-    s = make_system("potential", torque="self", mu=mu, nu=nu)
-    w = math.sqrt(mu / nu)
-    x0 = np.array([0.0, -2.0 * math.pi / 3.0, -4.0 * math.pi / 3.0, w, w, w])
-    return s, x0, 2.0 * math.pi / w
-
-
-def floquet_at(mu: float, nu: float = C.NU):
-    """The :class:`analysis.floquet.FloquetResult` of the uniform rotation of (21) at ``mu``."""
-    from analysis.floquet import floquet_exponents
-
-    s, x0, T = uniform_rotation(mu, nu)
-    return floquet_exponents(s, x0, T, dt=FLOQUET_DT, wrap=(0, 1, 2))
 
 
 def floquet_task(ctx: Context, mus: tuple[float, ...]) -> dict[str, Any]:
