@@ -9,6 +9,8 @@ earlier run is reused; numba's compiled kernels are cold too unless ``--warm-num
 * ``report-quick``: ``linkage report`` (the quick report, a few minutes);
 * ``compare-paper-full``: ``linkage compare --paper --full`` (the study of docs/compare.md);
 * ``compare-paper``: ``linkage compare --paper`` (its quick mode, minutes: shows this script works);
+* ``compare-paper-full-w2``, ``compare-paper-w2``: the same with ``--workers 2`` (the four
+  parameter sets in two processes; peak RSS is then the largest process's, not their sum);
 * ``angles-1e5``: ``linkage angles`` of the potential model (21), mu = 0.39, nu = 1.5, over
   T = 1e5 (the issue's peak-memory question for a long angle run; ``--angles-T`` changes T).
 
@@ -49,6 +51,11 @@ def cases(angles_T: float) -> dict[str, list[str]]:
         "compare-paper-full": [*LINKAGE, "compare", "--paper", "--full", "--out", "{out}/compare",
                                "--quiet", "--json"],
         "compare-paper": [*LINKAGE, "compare", "--paper", "--out", "{out}/compare", "--quiet", "--json"],
+        # the same with its four parameter sets in two processes (--workers 2)
+        "compare-paper-full-w2": [*LINKAGE, "compare", "--paper", "--full", "--workers", "2", "--out",
+                                  "{out}/compare", "--quiet", "--json"],
+        "compare-paper-w2": [*LINKAGE, "compare", "--paper", "--workers", "2", "--out", "{out}/compare",
+                             "--quiet", "--json"],
         "angles-1e5": [*LINKAGE, "angles", "--system", "potential", "--mu", "0.39", "--nu", "1.5",
                        "--T", f"{angles_T:g}", "--max-steps", "1e10", "--quiet", "--json"],
     }
@@ -131,18 +138,45 @@ def run_case(name: str, argv: list[str], warm_numba: bool, keep: bool, verbose: 
     return rec
 
 
+def record(path: Path, info: dict[str, object], results: list[dict[str, object]]) -> None:
+    """Write ``results`` into the record ``path``, keeping the cases of an earlier record not rerun.
+
+    Each case carries its date; the machine is the latest run's (a record of another machine is
+    replaced whole, so no file mixes machines).
+    """
+    today = time.strftime("%Y-%m-%d", time.gmtime())
+    for r in results:
+        r["date"] = today
+    old: list[dict[str, object]] = []
+    if path.is_file():
+        try:
+            prev = json.loads(path.read_text())
+        except ValueError:
+            prev = {}
+        same = {k: v for k, v in prev.get("machine", {}).items() if k != "host"} == {
+            k: v for k, v in info.items() if k != "host"}
+        if same:
+            new = {r["case"] for r in results}
+            old = [{"date": prev.get("date"), **r} for r in prev.get("results", []) if r.get("case") not in new]
+    data = {"machine": info, "date": today, "results": old + results}
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2) + "\n")
+    os.replace(tmp, path)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the chosen cases one after the other and print (and optionally record) their numbers."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("cases", nargs="+", metavar="CASE",
-                    help="report-full, report-quick, compare-paper-full, compare-paper, angles-1e5")
+                    help=", ".join(cases(1.0)))
     ap.add_argument("--angles-T", type=float, default=1e5, help="T of the angles case (default 1e5)")
     ap.add_argument("--warm-numba", action="store_true",
                     help="keep numba's compiled kernels (default: a cold numba cache too)")
     ap.add_argument("--keep", action="store_true", help="keep each case's folder (printed)")
     ap.add_argument("--verbose", action="store_true", help="show the child's progress on stderr")
     ap.add_argument("--record", type=Path, default=None, metavar="FILE.json",
-                    help="also write the numbers to FILE.json (its folder must exist)")
+                    help="also write the numbers to FILE.json (its folder must exist; the cases of an "
+                         "earlier record of the same machine that this run does not repeat are kept)")
     args = ap.parse_args(argv)
     table = cases(args.angles_T)
     bad = [c for c in args.cases if c not in table]
@@ -170,8 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         if rec.get("interrupted"):
             break
     if args.record is not None:
-        args.record.write_text(json.dumps({"machine": info, "date": time.strftime("%Y-%m-%d", time.gmtime()),
-                                           "results": results}, indent=2) + "\n")
+        record(args.record, info, results)
     return 0 if all(r["exit_status"] == 0 for r in results) else 1
 
 

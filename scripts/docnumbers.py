@@ -234,8 +234,9 @@ def bench_endtoend() -> str:
              f"{m['mujoco']}):", ""]
     for r in data["results"]:
         cmd = r["command"].replace("linkage.cli.main", "linkage").replace(" --quiet --json", "")
+        when = f"{r['date']}, " if r.get("date") and r.get("date") != data.get("date") else ""
         lines.append(f"- `{cmd}`: {r['wall_s'] / 60:.1f} min wall, {r['cpu_s'] / 60:.1f} min CPU, peak resident "
-                     f"memory {r['peak_rss_MB']:.0f} MB, exit status {r['exit_status']} (load average "
+                     f"memory {r['peak_rss_MB']:.0f} MB, exit status {r['exit_status']} ({when}load average "
                      f"{r['load_before'][0]:.1f} before, {r['load_after'][0]:.1f} after).")
     return "\n".join(lines) + "\n"
 

@@ -21,6 +21,7 @@ MAKE_CHECKS = ".venv/bin/python scripts/docresults_massive.py"
 #: The command that writes each results file.
 COMMANDS = {
     "massive_checks": MAKE_CHECKS,
+    "twin_checks": ".venv/bin/python scripts/docresults_twin.py --only closure",
     "huntmackay_full": ".venv/bin/linkage report --full --only huntmackay --no-video --out out/hm_full "
                        f"&& {MAKE_CHECKS} --from-report out/hm_full",
     "huntmackay_quick": ".venv/bin/linkage report --only huntmackay --no-video --out out/hm_quick "
@@ -128,6 +129,65 @@ def massive_checks(folder: Path) -> str:
     out = ["| check | the test holds | measured |", "|---|---|---|"]
     out += [f"| {a} | {b} | {c} |" for a, b, c in rows]
     return "\n".join(out) + f"\n\nMeasured: {_src(p['meta'])[1:-1]}; — where the test's bound is the statement.\n"
+
+
+def massive_fidelity(folder: Path) -> str:
+    """The twin against ``massive``: each fidelity test's bound beside the value measured."""
+    p = _part(folder, "fidelity")
+    c, c5, sh, pl = p["calibrated"], p["calibrated_5e-5"], p["shipped"], p["shipped_plain_lift"]
+    ce, ch, cl = p["case_energy"], p["case_heavy"], p["case_light"]
+    cons, ex = p["conservative"], p["to_exact"]["calibrated"]
+    rows = [
+        ("`regularizer=\"calibrated\"`, `dt=1e-4`, law (18)", "1e-10 (tangential velocity too; along ∇F 5e-8)",
+         f"{_e(c['theta'])} (tangential velocity {_e(c['w_tangential'])}, along ∇F {_e(c['w_normal'])}); at dt = "
+         f"5e-5 {_e(c5['theta'])} ({_e(c5['w_tangential'])}, {_e(c5['w_normal'])})"),
+        ("shipped (dt 1e-3, MuJoCo's regulariser), law (18)", "2e-7",
+         f"{_e(sh['theta'])} (with the plain lift {_e(pl['theta'])})"),
+        ("calibrated, dt 1e-4: law (15) at μ = 0.12; r = 0.2 with rod mass 0.05, a = 0.02, I = 0.8; rod mass 1e-3 "
+         "(slow)", "1e-10 each; shipped 2e-7 except at rod mass 1e-3, where MuJoCo's regulariser grows as 1/rod mass "
+         "([twin.md](twin.md))",
+         f"{_e(ce['calibrated'])}; {_e(ch['calibrated'])}; {_e(cl['calibrated'])}; shipped {_e(ce['shipped'])}; "
+         f"{_e(ch['shipped'])}; {_e(cl['shipped'])}"),
+        (f"calibrated, no torque at W = {cons['W']:g} (slow)", "1e-10 at dt = 5e-5, 2e-9 at dt = 1e-4",
+         f"{_e(cons['dt_5e-5'])}; {_e(cons['dt_1e-4'])} ({_e(cons['dt_1e-4_t5'])} over the first 5 time units)"),
+        ("for scale: the calibrated twin against `exact`", "more than 1e4 × the calibrated twin's distance to "
+         "`massive` (the rods' inertia)", f"{_e(ex)} ({ex / c['theta']:.1e} ×)".replace("e+0", "e").replace("e+", "e")),
+    ]
+    out = ["| twin | the test holds max \\|Δθ\\| to | measured |", "|---|---|---|"]
+    out += [f"| {a} | {b} | {v} |" for a, b, v in rows]
+    s = p["shift_2pi"]
+    return ("\n".join(out) + f"\n\n(Measured by {_src(p['meta'])[1:-1]}. The reference's own error, `massive` at dt = 5e-4 "
+            f"against 1e-3, is {_e(p['reference_dt_5e-4'], 1)}; a start shifted by 2π in every angle moves the twin by "
+            f"{_e(s['twin'], 1)} and `massive` by {_e(s['massive'], 1)}.)\n")
+
+
+def massive_fidelity_tau(folder: Path) -> str:
+    """What is left of the calibrated difference: the step and the closure's time constant."""
+    p = _part(folder, "fidelity")
+    f, t2 = p["tau_fixed"], p["tau_2dt"]
+    a, b = f["dt=0.0001,tau=0.0002"], f["dt=5e-05,tau=0.0002"]
+    soft, softer = f["dt=0.0001,tau=0.0004"], f["dt=0.0001,tau=0.001"]
+    dts = sorted(t2, key=float, reverse=True)
+    return (f"Against `massive` at dt = 5e-4 ({_src(p['meta'])[1:-1]}): at a fixed τ = 2e-4 halving the step cuts the "
+            f"difference from {_e(a)} to {_e(b)} ({a / b:.1f}×; the slow test holds more than 3×); at dt = 1e-4 a softer "
+            f"closure, τ = 4e-4, {'helps' if soft < a else 'does not help'} ({_e(soft)}) and a much softer one, "
+            f"τ = 1e-3, {'hurts' if softer > a else 'does not hurt'} ({_e(softer)}), its compliance ~τ² dominating. "
+            "At the default pairing τ = 2 dt the difference is " + ", ".join(
+                f"{_e(t2[k])} at dt = {_e(float(k), 1)}" for k in dts) + ".\n")
+
+
+def massive_cost(folder: Path) -> str:
+    """CPU time per RK4 step of ``massive`` and ``exact``, plain and with 4 tangent vectors."""
+    p = _part(folder, "cost")
+    m, e = p["massive"], p["exact"]
+
+    def t(d, k):
+        return _pm(d[k], d[k.replace("_us", "_se")]) + " µs"
+
+    return (f"Measured side by side ({_src(p['meta'])[1:-1]}; mean ± standard error over {m['repeats']} repeats): a step of "
+            f"`massive` costs {t(m, 'plain_us')} against `exact`'s {t(e, 'plain_us')} "
+            f"({m['plain_us'] / e['plain_us']:.1f}×), with 4 tangent vectors {t(m, 'tangent_us')} against "
+            f"{t(e, 'tangent_us')} ({m['tangent_us'] / e['tangent_us']:.1f}×).\n")
 
 
 # --- docs/massive.md: Hunt and MacKay's map ----------------------------------------------------
@@ -344,6 +404,84 @@ def model_viewer(folder: Path) -> str:
             "model as it is: the law lives in the model (no callbacks).\n")
 
 
+def _round2(x: float) -> str:
+    """A ratio to two significant digits, written out (1237 -> 1200)."""
+    return f"{round(x, 1 - math.floor(math.log10(x))):.0f}" if x >= 10 else f"{x:.2g}"
+
+
+def _study(folder: Path) -> tuple[dict, dict]:
+    p = _part(folder, "study")
+    return p, {r["label"]: r for r in p["rows"]}
+
+
+def model_study(folder: Path) -> str:
+    """The defaults study's table and what it says, from the part ``study``."""
+    p, r = _study(folder)
+    gap0 = _part(folder, "model")["gap_energy_mu0.75"]
+    target, d = p["gap_target"], r["default"]
+    head = ["| variant | steps | max closure gap / R | max abs(F) / R | integration error T=10 | distance to exact "
+            "T=10 | max abs(W/W* - 1), law (15) | rod energy share | cost per time unit |", "|---|---|---|---|---|---|---|---|---|"]
+    for v in p["rows"]:
+        head.append(f"| {v['label']} | {v['steps']:.0e} | {v['gap_max']:.1e} | {v['F_max']:.1e} | {v['int_err_T10']:.1e} "
+                    f"| {v['err_T10']:.1e} | {v['W_dev_max']:.1e} | {v['eps_rod']:.1e} | {v['cost']:.2f} |")
+    m3, m4, cal, c4 = r["rod_mass 1e-3"], r["rod_mass 1e-4"], r["calibrated"], r["rod_mass 1e-4 calibrated"]
+    eu, dt2 = r["Euler"], r["dt 2e-3"]
+    m_min = 0.01 * d["gap_max"] / target
+    meets3 = m3["gap_max"] <= target
+    say = [
+        f"* The target (≤ {_e(target, 1)} R at dt = 1e-3) needs d = 0.9999, timeconst = 2 dt and rods of mass ≥ ~"
+        f"{_e(m_min)} (gap ∝ 1/rod mass); at 0.01 it holds with a margin of {target / d['gap_max']:.0f} "
+        f"({_e(d['gap_max'])} over {_e(d['steps'], 1)} steps). The stiff settings cost nothing (cost column: the Newton "
+        "solver converges in one iteration whatever the stiffness).",
+        f"* Rod mass trades the closure against the rods' inertia: the distance to `exact` is {_e(m3['err_T10'])} at "
+        f"rod mass 1e-3 against {_e(d['err_T10'])} at 0.01 and {_e(m4['err_T10'])} at 1e-4 (inertia ∝ m against "
+        f"compliance ∝ 1/m), but 1e-3 {'meets' if meets3 else 'misses'} the closure target ({_e(m3['gap_max'])}). "
+        f"0.01 keeps the rods' energy share ≤ {_e(d['eps_rod'])}, far below the error bars of the spectra the twin "
+        "is compared on.",
+        f"* The calibrated regulariser (last two rows) removes the compliance term: the gap falls to "
+        f"{_e(cal['gap_max'])} ({_e(c4['gap_max'])} at rod mass 1e-4) at a cost of {cal['cost']:.2f}, and the "
+        f"distance to `exact` is then the rods' inertia alone, ∝ m: {_e(c4['err_T10'])} at rod mass 1e-4 "
+        f"({d['err_T10'] / c4['err_T10']:.0f}× closer than the default, {m4['err_T10'] / c4['err_T10']:.0f}× closer than "
+        "uncalibrated rods of 1e-4). It is applied after compiling (MJCF cannot express it), so the shipped file "
+        "keeps MuJoCo's own regulariser.",
+        f"* RK4 integrates {_round2(eu['int_err_T10'] / d['int_err_T10'])}× more accurately than Euler at "
+        f"{1 / eu['cost']:.1f}× the cost per step; the default's integration error ({_e(d['int_err_T10'])}) is at the "
+        f"level of the closure gap itself. dt = 2e-3 costs {dt2['cost']:.2f} and "
+        + (f"still meets the target, with a margin of only {target / dt2['gap_max']:.1f} (and none at higher "
+           "energies, below)." if dt2["gap_max"] <= target else f"misses the target ({_e(dt2['gap_max'])})."),
+        f"* The gap grows with the rod force ∝ I θ̇²/r: on the attractor of (15) at μ = 0.75 (W* = "
+        f"{gap0['W_star']:g}) the default's gap is {_e(gap0['gap_max'])} over {_e(gap0['steps'], 1)} steps, "
+        f"{'within' if gap0['gap_max'] <= target else 'above'} the target. Smaller r or larger energies: raise "
+        "`rod_mass` or lower `dt` (cost ∝ 1/dt).",
+        f"* The energy law holds within the rods' energy share (W/W* − 1 ≤ {_e(d['W_dev_max'])} ≤ "
+        f"{_e(d['eps_rod'])}): the engine relaxes the mechanism's total kinetic energy, of which the disks carry "
+        "all but that share.",
+    ]
+    return ("\n".join(head) + f"\n\n({_src(p['meta'])[1:-1]}.) What the table says:\n\n* The closure gap is the soft "
+            "constraint's compliance, not drift: it is bounded and scales as (1 − d) × timeconst² × (rod force) / rod "
+            "mass (rows solimp, timeconst, rod_mass, dt): MuJoCo's regulariser R = (1 − d)/d · Â, with Â ∝ 1 / rod "
+            "mass, leaks the rods' acceleration into the closure mode that moves the disks, and K = 1/timeconst² sets "
+            "the stretch that balances it (docs/twin.md, \"The soft loop closure\").\n" + "\n".join(say) + "\n")
+
+
+def model_mechanism(folder: Path) -> str:
+    """The measured numbers behind the mechanism table's choices."""
+    _p, r = _study(folder)
+    d, eu = r["default"], r["Euler"]
+    c = _load(folder, "twin_checks")["parts"].get("closure")
+    if c is None:
+        raise KeyError(f"twin_checks.json has no part 'closure': run `{COMMANDS['twin_checks']}`")
+    lo, hi = c["d_eff"]
+    return (f"Measured for the table: the integration error of RK4 at 1e-3 is {_e(d['int_err_T10'])} over T = 10 "
+            f"(Euler: {_e(eu['int_err_T10'])}, {1 / eu['cost']:.1f}× cheaper; the study below); the closure mode that "
+            f"moves the disks gets an impedance of only {lo:.2f}–{hi:.2f} along the attractor of law (18) through "
+            f"MuJoCo's diagonal regulariser (`regularizer=\"calibrated\"` in `make_twin` fixes it after compile; "
+            f"[docs/twin.md](../../docs/twin.md); `{c['meta']['command']}`); the rods' kinetic-energy share is at most "
+            f"{_e(d['eps_rod'])} (the study's bound at rod mass 0.01); on the closure surface |Σcos θ| reaches "
+            f"{c['G_max']['0.1']:.2f} at r = 0.1 and {c['G_max']['0.2']:.2f} at r = 0.2 (the largest over "
+            f"{c['G_points']} placed points each).\n")
+
+
 #: The blocks of the three documents, by name; each function takes the results folder.
 GENERATORS: dict[str, Callable[[Path], str]] = {
     "massive-rod-share": massive_rod_share, "massive-mlimit": massive_mlimit, "massive-checks": massive_checks,
@@ -351,4 +489,6 @@ GENERATORS: dict[str, Callable[[Path], str]] = {
     "huntmackay-quick": huntmackay_quick, "huntmackay-edge": huntmackay_edge,
     "systems-geodesic-drift": systems_geodesic_drift, "systems-exact-order": systems_exact_order,
     "systems-circuits": systems_circuits, "systems-dop853": systems_dop853, "model-viewer": model_viewer,
+    "massive-fidelity": massive_fidelity, "massive-fidelity-tau": massive_fidelity_tau, "massive-cost": massive_cost,
+    "model-study": model_study, "model-mechanism": model_mechanism,
 }

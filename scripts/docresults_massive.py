@@ -280,7 +280,7 @@ def part_systems() -> dict:
 
 
 def part_cost() -> dict:
-    """CPU microseconds per RK4 step of ``massive`` and ``exact``, plain and with 4 tangent vectors, best of 3."""
+    """CPU microseconds per RK4 step of ``massive`` and ``exact``, plain and with 4 tangent vectors: mean ± se of 5."""
     from linkage.reduced import make_reduced
     from linkage.reduced.massive import make_massive
 
@@ -290,15 +290,17 @@ def part_cost() -> dict:
         B = s.tangent_basis(x)
         s.advance(x, 0.0, 0.02, 10)
         s.advance_tangent(x, 0.0, 0.02, 10, B)               # compiled (or loaded) before timing
-        best = {"plain_us": math.inf, "tangent_us": math.inf}
-        for _ in range(3):
+        plain, tangent = [], []
+        for _ in range(5):
             t = time.process_time()
             s.advance(x, 0.0, 0.02, 100_000)
-            best["plain_us"] = min(best["plain_us"], (time.process_time() - t) / 1e5 * 1e6)
+            plain.append((time.process_time() - t) / 1e5 * 1e6)
             t = time.process_time()
             s.advance_tangent(x, 0.0, 0.02, 10_000, B)
-            best["tangent_us"] = min(best["tangent_us"], (time.process_time() - t) / 1e4 * 1e6)
-        out[name] = best
+            tangent.append((time.process_time() - t) / 1e4 * 1e6)
+        out[name] = {"plain_us": float(np.mean(plain)), "plain_se": float(np.std(plain, ddof=1) / math.sqrt(5)),
+                     "tangent_us": float(np.mean(tangent)),
+                     "tangent_se": float(np.std(tangent, ddof=1) / math.sqrt(5)), "repeats": 5}
     return out
 
 
@@ -334,15 +336,20 @@ def part_model() -> dict:
             "gap_energy_mu0.75": {"steps": 100_000, "W_star": 0.25, "gap_max": gap}}
 
 
+#: Engine steps per variant of the defaults study here (``python -m linkage.twin study`` runs 1e6 and
+#: the slow tests hold 1e6; 2e5 keeps this part to minutes of one core: the gap is bounded, not a drift).
+STUDY_STEPS = 200_000
+
+
 def part_study() -> dict:
-    """The defaults study of ``python -m linkage.twin study --steps 1000000 --jobs 1``, every variant."""
+    """The defaults study of ``python -m linkage.twin study --steps 200000 --jobs 1``, every variant."""
     from linkage.twin import study
 
     x = study.attractor_state()
-    rows = [study.run_variant(lab, kw, 1_000_000, x) for lab, kw in study.VARIANTS]
+    rows = [study.run_variant(lab, kw, STUDY_STEPS, x) for lab, kw in study.VARIANTS]
     for r, c in zip(rows, study.relative_cost(study.VARIANTS), strict=True):
         r["cost"] = c
-    return {"rows": rows}
+    return {"rows": rows, "steps": STUDY_STEPS, "gap_target": 1e-7}
 
 
 #: Each part: its function, by the name ``--only`` takes.

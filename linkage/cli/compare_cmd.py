@@ -70,6 +70,9 @@ def register(p: argparse.ArgumentParser) -> None:
                    help="keep finished parts in DIR (default: DIR/cache of --out, else "
                         "~/.cache/triple-linkage/compare)")
     g.add_argument("--no-cache", action="store_true", help="keep nothing; compute every part")
+    g.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="with --paper: run the parameter sets in N processes (default: 1; the "
+                        "engine runs of one set stay serial, so N > 4 gains nothing)")
     add_output_options(p)
 
 
@@ -87,6 +90,10 @@ def run(args: argparse.Namespace) -> int:
         bad = sorted(set(parts) - set(study.PARTS))
         if bad:
             raise CLIError(f"--parts: unknown part(s) {', '.join(bad)}; choose from {', '.join(study.PARTS)}")
+    if args.workers < 1:
+        raise CLIError(f"--workers must be >= 1, got {args.workers}")
+    if args.workers > 1 and not args.paper:
+        raise CLIError("--workers runs the parameter sets of --paper in parallel; one set runs in one process")
     if args.no_cache and args.cache:
         raise CLIError("--cache and --no-cache exclude each other")
     if args.paper and (args.mu is not None or args.torque != "self"):
@@ -105,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
     bar = progress_bar(0, "compare", args, unit="part")
     try:
         if args.paper:
-            result = study.run_paper_study(args.out, preset=preset, bar=bar, **kw)
+            result = study.run_paper_study(args.out, preset=preset, bar=bar, workers=args.workers, **kw)
         else:
             mu = PAPER_MU[args.torque] if args.mu is None else args.mu
             result = study.run_comparison(args.torque, mu, args.nu, args.out, preset=preset, parts=parts,

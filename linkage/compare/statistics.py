@@ -264,9 +264,10 @@ def blocked_estimate(x: np.ndarray, statistic=np.mean, *, counts=(32, 16, 8, 4))
 
     The error is the largest batch-means standard error over the batch counts ``counts`` (those that
     leave >= 2 samples per batch): the blocking analysis of Flyvbjerg and Petersen, where the error
-    grows with the batch length until the batches are longer than the correlations. Angle series
-    of 400 time units have correlations that a single batch count of 10 misses (their errors came
-    out 2x too small against independent repeats). ``dof``: the chosen batch count - 1.
+    grows with the batch length until the batches are longer than the correlations, so it does not
+    depend on guessing one batch count that outlasts them (measured on the hinge model's mean angle
+    over 400 time units, docs/compare.md: 10 batches give 0.84 +- 0.15 of the scatter of
+    independent repeats, the blocked error 0.99 +- 0.18). ``dof``: the chosen batch count - 1.
     """
     x = np.asarray(x, dtype=float).ravel()
     errs = [(analysis.batch_means(x, n, statistic).stderr, n) for n in counts if x.size >= 2 * n]

@@ -448,20 +448,31 @@ def run_comparison(torque: str = "self", mu: float = 0.06, nu: float = PAPER_NU,
 
 def run_paper_study(out_dir: str | Path | None = None, quick: bool = False, *, preset: str | None = None,
                     cache_dir: str | Path | None = None, use_cache: bool = True, cases=PAPER_CASES,
-                    softness_torque: str = "self", progress: bool = False, bar: Any = None) -> dict[str, Any]:
+                    softness_torque: str = "self", progress: bool = False, bar: Any = None,
+                    workers: int = 1) -> dict[str, Any]:
     """The study of docs/compare.md: :func:`run_case` at the paper's four parameter sets (nu = 1.5).
 
     Trajectory and convergence parts at every case, statistics at every case, the softness sweep
-    at the cases of ``softness_torque``. With ``out_dir``: combined figures ``compare_*.png`` and
-    ``summary.md``. Returns ``{"cases": [compact(case) ...], "figures", "summary"}``.
+    at the cases of ``softness_torque``. ``workers`` > 1 runs the cases in that many processes
+    (:mod:`linkage.compare.parallel`; the same numbers, the same cache). With ``out_dir``: combined
+    figures ``compare_*.png`` and ``summary.md``. Returns ``{"cases": [compact(case) ...], "figures",
+    "summary"}``.
     """
+    from linkage.compare.parallel import check_workers, run_cases
+
+    check_workers(workers)
+    jobs = [(torque, mu, PAPER_NU, PARTS if torque == softness_torque else tuple(x for x in PARTS if x != "softness"))
+            for torque, mu in cases]
     raws = []
     with _session(preset, quick, out_dir, cache_dir, use_cache, progress, bar) as (name, cache, bar):
-        for torque, mu in cases:
-            parts = PARTS if torque == softness_torque else tuple(x for x in PARTS if x != "softness")
-            raws.append(run_case(torque, mu, PAPER_NU, preset=name, cache=cache, parts=parts, bar=bar))
+        if workers > 1 and len(jobs) > 1:
+            raws, hits, misses = run_cases(jobs, name, cache.folder, workers, bar)
+        else:
+            for torque, mu, nu, parts in jobs:
+                raws.append(run_case(torque, mu, nu, preset=name, cache=cache, parts=parts, bar=bar))
+            hits, misses = cache.hits, cache.misses
     outs = [compact(r) for r in raws]
-    result: dict[str, Any] = {"cases": outs, "cache": {"hits": cache.hits, "misses": cache.misses}}
+    result: dict[str, Any] = {"cases": outs, "cache": {"hits": hits, "misses": misses}}
     if out_dir is not None:
         from linkage.compare import figures, summary
 

@@ -109,8 +109,11 @@ def loss_table(oat: dict[str, Any], tolerances: dict[str, float] | None = None) 
         levels = ", ".join(f"{r['level']:g}" for r in oat["families"].get(fam, []))
         first = "not within the levels run" if loss["first_lost"] is None else f"{loss['first_lost']:g}"
         there = [fate_of(r) for r in oat["families"].get(fam, []) if r["level"] == loss["first_lost"]]
-        rows.append(f"| {fam} | {FAMILIES[fam][1]} | {levels} | {last} | {times} | {first} | "
-                    f"{(there[0] if there else loss['fate']) or '–'} |")
+        fate = (there[0] if there else loss["fate"]) or "–"
+        lim = oat.get("assembly_limit", {}).get(fam)
+        if fate == "does not assemble" and lim is not None:
+            fate += f" (the closure fails from {lim:.4g} on)"
+        rows.append(f"| {fam} | {FAMILIES[fam][1]} | {levels} | {last} | {times} | {first} | {fate} |")
     return rows
 
 

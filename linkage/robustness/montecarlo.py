@@ -127,23 +127,40 @@ def monte_carlo(case: Case, tol: Tolerances | None = None, samples: int = 16, se
     return out
 
 
-def budget(case: Case, factors: tuple[float, ...], tol: Tolerances | None = None, samples: int = 16,
-           settings: Settings | None = None, seed: int = 0, **run: Any) -> dict[str, Any]:
+def samples_for_confidence(fraction: float = BUDGET_FRACTION, z: float = Z95) -> int:
+    """The fewest devices whose Wilson lower bound reaches ``fraction`` when every one passes (73 for 0.95)."""
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"fraction must lie in (0, 1), got {fraction!r}")
+    n = math.ceil(fraction * z * z / (1.0 - fraction))
+    while wilson(n, n, z)[0] < fraction:  # guard the rounding of the closed form
+        n += 1
+    return n
+
+
+def budget(case: Case, factors: tuple[float, ...], tol: Tolerances | None = None,
+           samples: int | dict[float, int] = 16, settings: Settings | None = None, seed: int = 0,
+           **run: Any) -> dict[str, Any]:
     """The tolerance budget: a Monte Carlo at each multiple ``factors`` of ``tol``.
 
-    The budget is the largest factor whose fraction of hyperbolic devices is at least
-    :data:`BUDGET_FRACTION` (``budget_factor``, the point estimate) and the largest whose Wilson
-    lower bound is (``budget_factor_ci``; None where no factor qualifies).
+    ``samples``: devices per factor, one number or ``{factor: devices}`` (e.g. 73 where the
+    answer must hold at 95 % confidence, :func:`samples_for_confidence`, fewer where the fraction
+    is far from it). The budget is the largest factor whose fraction of hyperbolic devices is at
+    least :data:`BUDGET_FRACTION` (``budget_factor``, the point estimate) and the largest whose
+    Wilson lower bound is (``budget_factor_ci``; None where no factor qualifies).
     """
     tol = Tolerances() if tol is None else tol
     if not factors or any(not (math.isfinite(f) and f >= 0) for f in factors):
         raise ValueError(f"factors must be finite numbers >= 0, got {factors!r}")
+    per = samples if isinstance(samples, dict) else {f: samples for f in factors}
+    missing = [f for f in factors if f not in per]
+    if missing:
+        raise ValueError(f"samples names no device count for factor {missing[0]!r}; give one per factor")
     rows = []
     for f in sorted(factors):
-        s = monte_carlo(case, tol.scaled(f), samples, settings, seed, ideal_seeds=0, **run)
+        s = monte_carlo(case, tol.scaled(f), per[f], settings, seed, ideal_seeds=0, **run)
         rows.append({"factor": f, "fraction_hyperbolic": s["fraction_hyperbolic"], "ci_low": s["ci_low"],
                      "ci_high": s["ci_high"], "fraction_chaotic": s["fraction_chaotic"], "samples": s["samples"],
-                     "tolerances": s["tolerances"]})
+                     "fates": s["fates"], "tolerances": s["tolerances"]})
     within = [r["factor"] for r in rows if r["fraction_hyperbolic"] >= BUDGET_FRACTION]
     sure = [r["factor"] for r in rows if r["ci_low"] >= BUDGET_FRACTION]
     return {"case": case.as_dict(), "rows": rows, "budget_factor": max(within) if within else None,

@@ -16,21 +16,61 @@ from linkage.robustness.measure import Settings, fate_of, measure
 from linkage.robustness.runner import DeviceStore, run_devices
 from linkage.robustness.tolerances import FAMILIES, Case, family_imperfections
 
-#: Quick levels of each family (its unit: FAMILIES), from realistic to where the attractor changes.
+#: Quick levels of each family (its unit: FAMILIES), from realistic to past where the attractor
+#: changes: friction to 3x the law's peak torque (above 1x no motor can turn its disk against the
+#: bearing), damping to 3 mu (above mu the law's linear gain is cancelled), spreads to 0.9 (a
+#: motor or disk at a tenth of the others), rods to 100x their mass.
 QUICK_LEVELS: dict[str, tuple[float, ...]] = {
-    "axle": (0.01, 0.03, 0.1), "pin_radius": (0.1, 0.3, 0.6), "rod_length": (0.01, 0.03, 0.1),
-    "disk_inertia": (0.1, 0.3, 0.6), "rod_mass": (1.0, 3.0, 10.0), "axle_friction": (0.1, 0.3, 1.0),
-    "pin_friction": (0.1, 0.3, 1.0), "axle_damping": (0.1, 0.3, 1.0), "mu_spread": (0.1, 0.3, 0.6),
-    "nu_spread": (0.1, 0.3, 0.6),
+    "axle": (0.01, 0.03, 0.06, 0.1), "pin_radius": (0.1, 0.3, 0.45, 0.6), "rod_length": (0.01, 0.03, 0.06, 0.1),
+    "disk_inertia": (0.1, 0.3, 0.6, 0.9), "rod_mass": (1.0, 3.0, 10.0, 30.0, 100.0),
+    "axle_friction": (0.1, 0.3, 1.0, 1.5, 3.0), "pin_friction": (0.1, 0.3, 1.0, 3.0),
+    "axle_damping": (0.1, 0.3, 1.0, 3.0), "mu_spread": (0.1, 0.3, 0.6, 0.9), "nu_spread": (0.1, 0.3, 0.6, 0.9),
 }
-#: Full levels (``--full``): more points along each family.
+#: Full levels (``--full``): more points along each family, to the same far ends.
 FULL_LEVELS: dict[str, tuple[float, ...]] = {
-    "axle": (0.001, 0.003, 0.01, 0.02, 0.03, 0.05), "pin_radius": (0.01, 0.03, 0.1, 0.2, 0.3, 0.5),
-    "rod_length": (0.001, 0.003, 0.01, 0.02, 0.03, 0.05), "disk_inertia": (0.01, 0.03, 0.1, 0.2, 0.3, 0.5),
-    "rod_mass": (0.1, 0.3, 1.0, 2.0, 3.0, 5.0), "axle_friction": (0.02, 0.05, 0.1, 0.2, 0.3, 0.5),
-    "pin_friction": (0.02, 0.05, 0.1, 0.2, 0.3, 0.5), "axle_damping": (0.02, 0.05, 0.1, 0.2, 0.3, 0.5),
-    "mu_spread": (0.01, 0.03, 0.1, 0.2, 0.3, 0.5), "nu_spread": (0.01, 0.03, 0.1, 0.2, 0.3, 0.5),
+    "axle": (0.001, 0.003, 0.01, 0.02, 0.03, 0.05, 0.07, 0.1),
+    "pin_radius": (0.01, 0.03, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6),
+    "rod_length": (0.001, 0.003, 0.01, 0.02, 0.03, 0.05, 0.07, 0.1),
+    "disk_inertia": (0.01, 0.03, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9),
+    "rod_mass": (0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0),
+    "axle_friction": (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 1.5, 3.0),
+    "pin_friction": (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 3.0),
+    "axle_damping": (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 3.0),
+    "mu_spread": (0.01, 0.03, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9),
+    "nu_spread": (0.01, 0.03, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9),
 }
+
+#: Families that change the geometry, where :func:`assembly_limit` applies.
+GEOMETRIC = ("axle", "pin_radius", "rod_length")
+
+
+def assembly_limit(family: str, case: Case, top: float = 1.0, rtol: float = 1e-6) -> float | None:
+    """The level of a geometric family above which the mechanism no longer assembles, or None.
+
+    Bisection of :meth:`linkage.twin.imperfections.Imperfections.check` (the geometry's own closure
+    test, no simulation) on (0, ``top``] to a relative width ``rtol``; None where the mechanism
+    assembles at ``top``. Raises ``ValueError`` for a family that does not change the geometry.
+    """
+    from linkage.catalog import R_PIN_DEFAULT, R_ROD_DEFAULT
+
+    if family not in GEOMETRIC:
+        raise ValueError(f"{family!r} does not change the geometry; the assembly limit is defined for "
+                         f"{', '.join(GEOMETRIC)}")
+
+    def builds(level: float) -> bool:
+        try:
+            family_imperfections(family, level, case).check(R_PIN_DEFAULT, R_ROD_DEFAULT)
+        except ValueError:
+            return False
+        return True
+
+    if builds(top):
+        return None
+    lo, hi = 0.0, float(top)
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if builds(mid) else (lo, mid)
+    return hi
 
 
 def family_device(case: dict[str, Any], family: str, level: float, settings: dict[str, Any],
@@ -52,7 +92,7 @@ def sweep(case: Case, levels: dict[str, tuple[float, ...]], settings: Settings |
     """Every family of ``levels`` at its levels (plus the ideal twin at level 0) for ``case``.
 
     Returns ``{"case", "settings", "seed", "ideal": record, "families": {family: [records by
-    level]}, "loss": {family: where_lost(...)}}``.
+    level]}, "loss": {family: where_lost(...)}, "assembly_limit": {geometric family: level}}``.
     """
     settings = Settings() if settings is None else settings
     unknown = sorted(set(levels) - set(FAMILIES))
@@ -73,7 +113,8 @@ def sweep(case: Case, levels: dict[str, tuple[float, ...]], settings: Settings |
     fams = {fam: [recs[f"{fam}-{lv!r}"] for lv in sorted(lvs) if f"{fam}-{lv!r}" in recs]
             for fam, lvs in levels.items()}
     return {"case": cd, "settings": sd, "seed": int(seed), "ideal": ideal, "families": fams,
-            "loss": {fam: where_lost(ideal, rows) for fam, rows in fams.items()}}
+            "loss": {fam: where_lost(ideal, rows) for fam, rows in fams.items()},
+            "assembly_limit": {fam: assembly_limit(fam, case) for fam in levels if fam in GEOMETRIC}}
 
 
 def where_lost(ideal: dict[str, Any], rows: list[dict[str, Any]]) -> dict[str, Any]:

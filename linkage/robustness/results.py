@@ -47,12 +47,42 @@ def budget_sentence(data: dict[str, Any]) -> str:
     if not bud:
         return "No tolerance budget was run at this preset."
     f, fci = bud["budget_factor"], bud["budget_factor_ci"]
-    rows = ", ".join(f"×{r['factor']:g}: {r['fraction_hyperbolic']:.2f} ({r['ci_low']:.2f}–{r['ci_high']:.2f}, "
-                     f"N = {r['samples']})" for r in bud["rows"])
-    return (f"Tolerance budget (law (18), μ = {bud['case']['mu']:g}): hyperbolic fraction at multiples of the "
-            f"default tolerances {rows}; largest multiple with ≥ 95 % hyperbolic: "
-            f"{'none' if f is None else f'{f:g}'} (point estimate), "
-            f"{'none' if fci is None else f'{fci:g}'} (95 % lower bound).")
+    return (f"Tolerance budget (law (18), μ = {bud['case']['mu']:g}; every tolerance times the same multiple): "
+            f"the largest multiple with ≥ 95 % of devices hyperbolic is "
+            f"{'none' if f is None else f'×{f:g}'} (point estimate) and "
+            f"{'none' if fci is None else f'×{fci:g}'} with 95 % confidence (Wilson lower bound ≥ 0.95);"
+            f" {_bracket(bud)}")
+
+
+def _bracket(bud: dict[str, Any]) -> str:
+    """Whether the budget is bracketed: the first multiple above it that falls below 95 %."""
+    rows = sorted(bud["rows"], key=lambda r: r["factor"])
+    f = bud["budget_factor"]
+    above = [r for r in rows if (f is None or r["factor"] > f) and r["fraction_hyperbolic"] < 0.95]
+    if not above:
+        return "no multiple run falls below 95 %: the budget is not bracketed from above."
+    r = above[0]
+    return (f"at ×{r['factor']:g} the fraction falls to {r['fraction_hyperbolic']:.2f} "
+            f"({r['ci_low']:.2f}–{r['ci_high']:.2f}).")
+
+
+def budget_table(data: dict[str, Any]) -> list[str]:
+    """The budget's rows as a markdown table: multiple, devices, fractions with intervals, fates."""
+    bud = data.get("budget")
+    if not bud:
+        return []
+    out = ["| multiple of the default tolerances | N | hyperbolic (95 % CI) | chaotic (95 % CI) | fates |",
+           "|---|---|---|---|---|"]
+    for r in sorted(bud["rows"], key=lambda r: r["factor"]):
+        n = r["samples"]
+        from linkage.robustness.montecarlo import wilson
+
+        clo, chi = wilson(round(r["fraction_chaotic"] * n), n)
+        fates = r.get("fates")
+        ftxt = ", ".join(f"{k} {v}" for k, v in sorted(fates.items(), key=lambda kv: -kv[1])) if fates else "–"
+        out.append(f"| ×{r['factor']:g} | {n} | {r['fraction_hyperbolic']:.2f} ({r['ci_low']:.2f}–{r['ci_high']:.2f})"
+                   f" | {r['fraction_chaotic']:.2f} ({clo:.2f}–{chi:.2f}) | {ftxt} |")
+    return out
 
 
 def si_sentence(data: dict[str, Any]) -> str:
@@ -71,7 +101,7 @@ def readme_lines(data: dict[str, Any]) -> list[str]:
     """The lines of the README's robustness section that carry numbers (each must appear verbatim)."""
     lines = [headline(data), *mc_table(data["monte_carlo"]), *loss_table(data["one_at_a_time"], _tolerances(data))]
     if data.get("budget"):
-        lines.append(budget_sentence(data))
+        lines += [budget_sentence(data), *budget_table(data)]
     lines.append(si_sentence(data))
     return lines
 
@@ -103,6 +133,10 @@ def block(data: dict[str, Any]) -> str:
              f"One imperfection at a time (law (18), μ = {data['one_at_a_time']['case']['mu']:g}; levels in "
              "the family's unit; friction as a fraction of the law's peak torque, damping of μ):", "",
              *loss, ""]
+    n_bud = len(budget_table(data))
+    if data.get("budget"):
+        parts += [tail[0], "", *tail[1 : 1 + n_bud], ""]
+        tail = tail[1 + n_bud :]
     for t in tail:
         parts += [t, ""]
     parts.append(f"(Preset {data['preset']}: {data['samples']} devices per case, T = {set_['T']:g}, transient "
@@ -143,7 +177,9 @@ def findings(data: dict[str, Any]) -> str:
         there = next(r for r in rows if r["level"] == loss["first_lost"])
         f = fate_of(there)
         if f == "does not assemble":
-            geometry.append(f"{fam} at {loss['first_lost']:g} (hyperbolic at {last:g})")
+            lim = oat.get("assembly_limit", {}).get(fam)
+            exact = "" if lim is None else f"; the closure check fails from level {lim:.4g} on, bisected without running"
+            geometry.append(f"{fam} at {loss['first_lost']:g} (hyperbolic at {last:g}{exact})")
         else:
             extra = (f", λ1 {there['lyapunov'][0]:.3f} ± {there['lyapunov_err'][0]:.3f}, q0.1 % "
                      f"{math.degrees(there['phi_q001']):.1f}°" if "lyapunov" in there else "")

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from linkage.robustness.measure import Settings
-from linkage.robustness.montecarlo import budget, monte_carlo
+from linkage.robustness.montecarlo import budget, monte_carlo, samples_for_confidence
 from linkage.robustness.oneatatime import FULL_LEVELS, QUICK_LEVELS, sweep
 from linkage.robustness.tolerances import CASES, Case, Tolerances
 from linkage.twin.imperfections import TableTop
@@ -32,16 +32,25 @@ class Preset:
     settings: Settings
     levels: dict[str, tuple[float, ...]]
     budget_factors: tuple[float, ...]
-    budget_samples: int
+    budget_samples: int | dict[float, int]
     cases: tuple[Case, ...] = CASES
     ideal_seeds: int = 2
 
 
+#: Multiples of the default tolerances where the budget is measured: from the defaults to where
+#: lengths of +-10 % stop assembling, so the budget is bracketed.
+BUDGET_FACTORS: tuple[float, ...] = (1.0, 3.0, 10.0, 30.0, 100.0)
+#: Devices per multiple: 73 (all hyperbolic then puts the 95 % Wilson lower bound at 0.95) at the
+#: multiples that carry the answer, fewer at x3 and at x100 (where most do not assemble).
+BUDGET_SAMPLES: dict[float, int] = {1.0: samples_for_confidence(), 3.0: 10, 10.0: samples_for_confidence(),
+                                    30.0: samples_for_confidence(), 100.0: 20}
+
+
 #: The resolutions: ``tiny`` (the report's smoke test: numbers without meaning), ``report`` (the
 #: quick report's section, 6 devices, a few minutes of one core), ``docs`` (the numbers of
-#: docs/robustness.md, about an hour of each of 2 cores: ~28 s per device, 136 devices), ``full``
-#: (``linkage report --full``: 250 devices of ~45 s, about 1.5 hours on 2 cores; 200 devices per
-#: case at T = 400 would take about a day).
+#: docs/robustness.md: ~350 devices of ~28 s, about 80 minutes on 2 cores, 250 of them the
+#: budget), ``full`` (``linkage report --full``: ~440 devices of ~45 s, about 2.7 hours on 2 cores;
+#: 200 devices per case at T = 400 would take about a day).
 PRESETS: dict[str, Preset] = {
     "tiny": Preset("tiny", 1, Settings(T=1.0, transient=2.0, settle=1.0, tangent_transient=0.3, angle_align=0.3,
                                          blocks=2),
@@ -49,10 +58,10 @@ PRESETS: dict[str, Preset] = {
     "report": Preset("report", 3, Settings(T=10.0, transient=100.0, settle=10.0, tangent_transient=5.0),
                      {"axle": (0.03,), "axle_friction": (0.3,)}, (), 0, cases=CASES[:1], ideal_seeds=1),
     "docs": Preset("docs", 20, Settings(T=20.0, transient=150.0, settle=15.0, tangent_transient=8.0),
-                   QUICK_LEVELS, (3.0, 10.0), 10, ideal_seeds=5),
+                   QUICK_LEVELS, BUDGET_FACTORS, BUDGET_SAMPLES, ideal_seeds=5),
     "full": Preset("full", 40, Settings(T=40.0, transient=300.0, settle=30.0, tangent_transient=20.0,
                                         blocks=10),
-                   FULL_LEVELS, (3.0, 10.0), 20, ideal_seeds=10),
+                   FULL_LEVELS, BUDGET_FACTORS, BUDGET_SAMPLES, ideal_seeds=10),
 }
 
 
@@ -98,10 +107,11 @@ def run_study(preset: Preset, *, seed: int = 0, store: str | os.PathLike | None 
         bud = budget(preset.cases[0], preset.budget_factors, Tolerances(), preset.budget_samples,
                      preset.settings, seed, **run)
         first = mc[preset.cases[0].key]
-        bud["rows"].insert(0, {"factor": 1.0, "fraction_hyperbolic": first["fraction_hyperbolic"],
-                               "ci_low": first["ci_low"], "ci_high": first["ci_high"],
-                               "fraction_chaotic": first["fraction_chaotic"], "samples": first["samples"],
-                               "tolerances": first["tolerances"]})
+        if 1.0 not in preset.budget_factors:
+            bud["rows"].insert(0, {"factor": 1.0, "fraction_hyperbolic": first["fraction_hyperbolic"],
+                                   "ci_low": first["ci_low"], "ci_high": first["ci_high"],
+                                   "fraction_chaotic": first["fraction_chaotic"], "samples": first["samples"],
+                                   "fates": first["fates"], "tolerances": first["tolerances"]})
         ok = [r["factor"] for r in bud["rows"] if r["fraction_hyperbolic"] >= 0.95]
         sure = [r["factor"] for r in bud["rows"] if r["ci_low"] >= 0.95]
         bud["budget_factor"] = max(ok) if ok else None

@@ -21,7 +21,11 @@ def e2e():
 
 def test_cases_are_the_documented_commands(e2e):
     table = e2e.cases(1e5)
-    assert set(table) == {"report-full", "report-quick", "compare-paper-full", "compare-paper", "angles-1e5"}
+    assert set(table) == {"report-full", "report-quick", "compare-paper-full", "compare-paper", "angles-1e5",
+                          "compare-paper-full-w2", "compare-paper-w2"}
+    for name in ("compare-paper-full-w2", "compare-paper-w2"):
+        assert table[name][table[name].index("--workers") + 1] == "2"
+        assert [a for a in table[name] if a not in ("--workers", "2")] == table[name.removesuffix("-w2")]
     assert "--full" in table["report-full"] and "--full" not in table["report-quick"]
     assert table["angles-1e5"][table["angles-1e5"].index("--T") + 1] == "100000"
 
@@ -43,3 +47,18 @@ def test_a_child_is_timed_with_its_peak_memory(e2e, tmp_path):
     assert rec["cpu_s"] >= 0.0 and rec["summary_keys"] == []
     failing = e2e.run_case("fail", [sys.executable, "-c", "raise SystemExit(3)"], True, False, False)
     assert failing["exit_status"] == 3
+
+
+def test_a_record_keeps_the_cases_it_does_not_rerun_on_the_same_machine(e2e, tmp_path):
+    import json
+
+    info = e2e.machine()
+    path = tmp_path / "rec.json"
+    path.write_text(json.dumps({"machine": info, "date": "2026-01-01",
+                                "results": [{"case": "a", "wall_s": 1.0}, {"case": "b", "wall_s": 2.0}]}))
+    e2e.record(path, info, [{"case": "b", "wall_s": 3.0}])
+    data = json.loads(path.read_text())
+    assert [(r["case"], r["wall_s"]) for r in data["results"]] == [("a", 1.0), ("b", 3.0)]
+    assert data["results"][0]["date"] == "2026-01-01" and data["results"][1]["date"] == data["date"]
+    e2e.record(path, {**info, "cores": 99}, [{"case": "c", "wall_s": 4.0}])  # another machine: replaced
+    assert [r["case"] for r in json.loads(path.read_text())["results"]] == ["c"]

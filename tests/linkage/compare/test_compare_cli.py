@@ -40,3 +40,7 @@ def test_compare_bad_input(capsys, tmp_path, monkeypatch):
     assert "mu" in capsys.readouterr().err
     assert main(["compare", "--parts", "nope", "--json"]) == 2
     assert "parts" in capsys.readouterr().err
+    assert main(["compare", "--workers", "0", "--paper", "--json"]) == 2
+    assert "--workers must be >= 1" in capsys.readouterr().err
+    assert main(["compare", "--workers", "2", "--json"]) == 2
+    assert "--paper" in capsys.readouterr().err

@@ -210,3 +210,55 @@ def test_results_file_matches_the_readme():
     for line in readme_lines(data):
         assert line in readme, line
     assert math.isfinite(data["monte_carlo"][CASE.key]["fraction_hyperbolic"])
+
+
+def test_samples_for_confidence_is_the_fewest_all_pass_devices_that_reach_the_bound():
+    n = mcm.samples_for_confidence(0.95)
+    assert n == 73
+    assert mcm.wilson(n, n)[0] >= 0.95 > mcm.wilson(n - 1, n - 1)[0]
+    for f in (0.5, 0.9, 0.99):
+        m = mcm.samples_for_confidence(f)
+        assert mcm.wilson(m, m)[0] >= f > mcm.wilson(m - 1, m - 1)[0]
+    with pytest.raises(ValueError, match="fraction"):
+        mcm.samples_for_confidence(1.0)
+
+
+def test_budget_takes_devices_per_multiple_and_says_where_it_is_bracketed(monkeypatch):
+    from linkage.robustness.results import budget_sentence, budget_table
+
+    def fake(case, tol, settings, seed, index):
+        # a device fails once its axle tolerance is past 5 times the default (and device index odd)
+        bad = tol["axle"] > 5 * TOLERANCE_DEFAULTS["axle"] and index % 2
+        return {"fate": "does not assemble" if bad else "hyperbolic", "W_mean": 0.03,
+                "lyapunov": [0.1, 0, 0, -0.2], "lyapunov_err": [0.01] * 4, "phi_q001": 0.2, "index": index}
+
+    monkeypatch.setattr(mcm, "sample_device", fake)
+    bud = mcm.budget(CASE, (1.0, 10.0), samples={1.0: 73, 10.0: 4}, settings=TINY, inline=True, progress=False)
+    assert [r["samples"] for r in bud["rows"]] == [73, 4]
+    assert bud["rows"][1]["fraction_hyperbolic"] == 0.5 and bud["rows"][1]["fates"] == {
+        "hyperbolic": 2, "does not assemble": 2}
+    assert bud["budget_factor"] == 1.0 and bud["budget_factor_ci"] == 1.0
+    text = budget_sentence({"budget": bud})
+    assert "×1 (point estimate) and ×1 with 95 % confidence" in text and "at ×10 the fraction falls to 0.50" in text
+    table = budget_table({"budget": bud})
+    assert len(table) == 4 and "| ×10 | 4 | 0.50" in table[3] and "does not assemble 2" in table[3]
+    with pytest.raises(ValueError, match=r"factor 10\.0"):
+        mcm.budget(CASE, (1.0, 10.0), samples={1.0: 3}, settings=TINY, inline=True, progress=False)
+
+
+def test_assembly_limit_is_where_the_closure_check_starts_to_fail():
+    from linkage.catalog import R_PIN_DEFAULT, R_ROD_DEFAULT
+    from linkage.robustness.oneatatime import assembly_limit
+
+    case = CASES[1]
+    # axle offsets (+1, -1, 0) and rod lengths (+1, -1, 0): closure needs R_k + r_k >= rho_k per disk,
+    # i.e. rho_1 = 1 + level <= R + r = 1.1 and R_2 = R (1 - level) >= rho - r = 0.9: level 0.1 both
+    for fam in ("axle", "rod_length"):
+        lim = assembly_limit(fam, case)
+        assert lim == pytest.approx(0.1, rel=1e-5)
+        family_imperfections(fam, 0.999 * lim, case).check(R_PIN_DEFAULT, R_ROD_DEFAULT)
+        with pytest.raises(ValueError, match="do not assemble"):
+            family_imperfections(fam, 1.001 * lim, case).check(R_PIN_DEFAULT, R_ROD_DEFAULT)
+    assert assembly_limit("axle", case, top=0.05) is None
+    with pytest.raises(ValueError, match="does not change the geometry"):
+        assembly_limit("axle_friction", case)
