@@ -41,16 +41,20 @@ def _one(torque: str, mu: float, nu: float, preset: Any, cache_dir: str | None, 
     return raw, cache.hits, cache.misses
 
 
-def run_cases(jobs: list[tuple[str, float, float, tuple[str, ...]]], preset: Any, cache_dir: str | os.PathLike | None,
-              workers: int, bar: Any = None) -> tuple[list[dict[str, Any]], int, int]:
+def run_cases(jobs: list[tuple[str, float, float, tuple[str, ...]]], preset: Any,
+              cache_dir: str | os.PathLike | list[str | os.PathLike | None] | None, workers: int,
+              bar: Any = None) -> tuple[list[dict[str, Any]], int, int]:
     """Run ``jobs`` (torque, mu, nu, parts) in ``workers`` processes; (raw results in job order, hits, misses).
 
-    ``cache_dir`` None: each process keeps its parts in memory only. ``bar`` (tqdm-like) counts
-    finished parameter sets. The longest job is started first. Ctrl-C stops the workers; the
-    parts they finished are in the cache.
+    ``cache_dir``: one folder for every job, or a list with one per job; None: that job's process
+    keeps its parts in memory only. ``bar`` (tqdm-like) counts finished parameter sets. The
+    longest job is started first. Ctrl-C stops the workers; the parts they finished are in the cache.
     """
     workers = check_workers(workers)
-    folder = None if cache_dir is None else str(Path(cache_dir))
+    dirs = list(cache_dir) if isinstance(cache_dir, (list, tuple)) else [cache_dir] * len(jobs)
+    if len(dirs) != len(jobs):
+        raise ValueError(f"cache_dir names {len(dirs)} folders for {len(jobs)} jobs; give one, or one per job")
+    folders = [None if d is None else str(Path(d)) for d in dirs]
     if bar is not None and hasattr(bar, "total"):
         bar.total = (bar.total or 0) + len(jobs)
     # the sets with the softness sweep take the longest: start them first
@@ -62,7 +66,7 @@ def run_cases(jobs: list[tuple[str, float, float, tuple[str, ...]]], preset: Any
     pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(jobs)),
                                   mp_context=multiprocessing.get_context("spawn"))
     try:
-        futs = {pool.submit(_one, *jobs[i][:3], preset, folder, tuple(jobs[i][3])): i for i in order}
+        futs = {pool.submit(_one, *jobs[i][:3], preset, folders[i], tuple(jobs[i][3])): i for i in order}
         for fut in cf.as_completed(futs):
             i = futs[fut]
             raw, h, m = fut.result()

@@ -46,7 +46,7 @@ def family_curves(oat: dict[str, Any], path: str | os.PathLike) -> Path:
     """The one-at-a-time curves: lambda1 (with error bars) and q0.1 % of phi against each family's level."""
     plt = pyplot()
     fams = oat["families"]
-    fig, axes = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 6.8), sharex=True)
     ideal = oat["ideal"]
     colours = plt.get_cmap("tab10")
     for i, (fam, rows) in enumerate(fams.items()):
@@ -73,9 +73,9 @@ def family_curves(oat: dict[str, Any], path: str | os.PathLike) -> Path:
     axes[1].set_xlabel("level / largest level of the family (0 = the ideal twin; × = not hyperbolic)")
     c = Case(**oat["case"])
     axes[0].set_title(f"twin, {c.label}: one imperfection at a time, T = {oat['settings']['T']:g}", fontsize=10)
-    h, lab = axes[0].get_legend_handles_labels()  # below the curves, where the angles leave room
-    axes[1].legend(h, lab, fontsize=7, ncol=2, loc="lower left", framealpha=0.9)
-    fig.tight_layout()
+    h, lab = axes[0].get_legend_handles_labels()  # under the figure: the curves fill both panels
+    fig.tight_layout(rect=(0, 0.13, 1, 1))
+    fig.legend(h, lab, fontsize=7, ncol=3, loc="lower center", bbox_to_anchor=(0.5, 0.0), frameon=False)
     save(fig, path, dpi=110)
     return Path(path)
 

@@ -6,7 +6,9 @@ A device's record (JSON-ready) holds ``W_mean`` / ``W_err`` (kinetic energy, bat
 quantiles), ``lambda1_forward`` and ``fate``: ``"rest"`` (W below :data:`W_REST_FRACTION` of the
 law's scale mu / nu: friction pinned the disks), ``"regular"`` (lambda1 not above
 max(2 err, :data:`LAMBDA_MIN`): a cycle or a torus), ``"chaotic, not hyperbolic"`` (the 0.1 %
-quantile of phi below :data:`PHI_HYPERBOLIC`) or ``"hyperbolic"``.
+quantile of phi below :data:`PHI_HYPERBOLIC`) or ``"hyperbolic"``; the Monte Carlo and the sweeps
+then overturn a chaotic fate to ``"decays"`` where the energy drains after the run
+(:mod:`linkage.robustness.stationarity`).
 """
 
 from __future__ import annotations
@@ -37,7 +39,9 @@ PHI_HYPERBOLIC = math.radians(2.0)
 ANGLE_ALIGN = 40.0
 #: The fates, in the order figures and tables list them.
 #: "does not assemble": the imperfect geometry has no loop closure (the geometry's own error).
-FATES = ("hyperbolic", "chaotic, not hyperbolic", "regular", "rest", "does not assemble", "failed")
+#: "decays": hyperbolic or chaotic over the run but its energy drains over two long windows after it
+#: (linkage.robustness.stationarity): a slow transient toward rest, not an attractor.
+FATES = ("hyperbolic", "chaotic, not hyperbolic", "regular", "decays", "rest", "does not assemble", "failed")
 #: The fates of a device that could not be measured (no exponents, no angles).
 UNMEASURED = ("does not assemble", "failed")
 

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from linkage.robustness import stationarity
 from linkage.robustness.measure import FATES, UNMEASURED, Settings, fate_of, measure
 from linkage.robustness.runner import DeviceStore, run_devices
 from linkage.robustness.tolerances import Case, Tolerances
@@ -121,6 +122,10 @@ def monte_carlo(case: Case, tol: Tolerances | None = None, samples: int = 16, se
                              progress=progress, desc=f"ideal twin {case.key}").values()) if ideal_tasks else []
     recs = run_devices(tasks, DeviceStore(store, ident), inline=inline, scheduler=scheduler, workers=workers,
                        progress=progress, desc=f"devices {case.key}")
+    recs = stationarity.check(recs, {f"device-{i:05d}": (stationarity.sample_task, (cd, td, sd, int(seed), i))
+                                     for i in range(samples)}, ident, store=store, inline=inline,
+                              scheduler=scheduler, workers=workers, progress=progress,
+                              desc=f"stationarity {case.key}")
     devices = list(recs.values())
     out = summarize(case, tol, settings, seed, devices, ideal)
     out["devices"] = devices
@@ -155,9 +160,10 @@ def budget(case: Case, factors: tuple[float, ...], tol: Tolerances | None = None
     missing = [f for f in factors if f not in per]
     if missing:
         raise ValueError(f"samples names no device count for factor {missing[0]!r}; give one per factor")
+    scaled = {f: tol.scaled(f) for f in factors}  # every multiple valid before any device runs
     rows = []
     for f in sorted(factors):
-        s = monte_carlo(case, tol.scaled(f), per[f], settings, seed, ideal_seeds=0, **run)
+        s = monte_carlo(case, scaled[f], per[f], settings, seed, ideal_seeds=0, **run)
         rows.append({"factor": f, "fraction_hyperbolic": s["fraction_hyperbolic"], "ci_low": s["ci_low"],
                      "ci_high": s["ci_high"], "fraction_chaotic": s["fraction_chaotic"], "samples": s["samples"],
                      "fates": s["fates"], "tolerances": s["tolerances"]})

@@ -12,6 +12,7 @@ import math
 import os
 from typing import Any
 
+from linkage.robustness import stationarity
 from linkage.robustness.measure import Settings, fate_of, measure
 from linkage.robustness.runner import DeviceStore, run_devices
 from linkage.robustness.tolerances import FAMILIES, Case, family_imperfections
@@ -109,6 +110,9 @@ def sweep(case: Case, levels: dict[str, tuple[float, ...]], settings: Settings |
               for fam, lvs in levels.items() for lv in sorted(lvs)]
     recs = run_devices(tasks, DeviceStore(store, ident), inline=inline, scheduler=scheduler, workers=workers,
                        progress=progress, desc=f"one at a time {case.key}")
+    recs = stationarity.check(recs, {key: (stationarity.family_task, args) for key, _fn, args in tasks}, ident,
+                              store=store, inline=inline, scheduler=scheduler, workers=workers, progress=progress,
+                              desc=f"stationarity {case.key}")
     ideal = recs["ideal"]
     fams = {fam: [recs[f"{fam}-{lv!r}"] for lv in sorted(lvs) if f"{fam}-{lv!r}" in recs]
             for fam, lvs in levels.items()}

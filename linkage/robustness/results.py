@@ -180,6 +180,12 @@ def findings(data: dict[str, Any]) -> str:
             lim = oat.get("assembly_limit", {}).get(fam)
             exact = "" if lim is None else f"; the closure check fails from level {lim:.4g} on, bisected without running"
             geometry.append(f"{fam} at {loss['first_lost']:g} (hyperbolic at {last:g}{exact})")
+        elif f == "decays":
+            w = there["stationarity"]
+            lost.append(f"{fam} between {last:g} and {loss['first_lost']:g} (decays there: measured "
+                        f"{there.get('measured_fate', '?')} over the run, but ⟨W⟩ falls from {w['W1']:.4f} ± "
+                        f"{w['W1_err']:.4f} to {w['W2']:.4f} ± {w['W2_err']:.4f} over the next two windows of "
+                        f"{w['window']:g})")
         else:
             extra = (f", λ1 {there['lyapunov'][0]:.3f} ± {there['lyapunov_err'][0]:.3f}, q0.1 % "
                      f"{math.degrees(there['phi_q001']):.1f}°" if "lyapunov" in there else "")
@@ -192,6 +198,16 @@ def findings(data: dict[str, Any]) -> str:
     if geometry:
         out.append("- the mechanism no longer assembles (the geometry's own refusal): " + "; ".join(geometry) + ".")
     out.append("- chaotic and hyperbolic at every level run: " + "; ".join(kept) + ".")
+    ratios = {True: [], False: []}
+    for r in [ideal, *(r for rows in oat["families"].values() for r in rows)]:
+        w = r.get("stationarity") or {}
+        if "W1" in w and w["W1"] > 0:
+            ratios[bool(w.get("decaying"))].append(w["W2"] / w["W1"])
+    if ratios[False]:
+        dec = (f"; of those that decay, {min(ratios[True]):.2f}–{max(ratios[True]):.2f}" if ratios[True] else "")
+        out.append(f"- the stationarity check (mean W of the second window over the first's, "
+                   f"{len(ratios[False]) + len(ratios[True])} devices measured chaotic): of the stationary "
+                   f"ones, {min(ratios[False]):.2f}–{max(ratios[False]):.2f}{dec}.")
     return "\n".join(out) + "\n"
 
 

@@ -37,13 +37,14 @@ class Preset:
     ideal_seeds: int = 2
 
 
-#: Multiples of the default tolerances where the budget is measured: from the defaults to where
-#: lengths of +-10 % stop assembling, so the budget is bracketed.
-BUDGET_FACTORS: tuple[float, ...] = (1.0, 3.0, 10.0, 30.0, 100.0)
+#: Multiples of the default tolerances where the budget is measured: from the defaults to x50,
+#: where each bearing's friction reaches the law's peak torque and its damping mu (x100 would
+#: allow a zero disk inertia), so the budget is bracketed.
+BUDGET_FACTORS: tuple[float, ...] = (1.0, 3.0, 10.0, 30.0, 50.0)
 #: Devices per multiple: 73 (all hyperbolic then puts the 95 % Wilson lower bound at 0.95) at the
-#: multiples that carry the answer, fewer at x3 and at x100 (where most do not assemble).
+#: multiples that carry the answer, fewer at x3 and at x50.
 BUDGET_SAMPLES: dict[float, int] = {1.0: samples_for_confidence(), 3.0: 10, 10.0: samples_for_confidence(),
-                                    30.0: samples_for_confidence(), 100.0: 20}
+                                    30.0: samples_for_confidence(), 50.0: 20}
 
 
 #: The resolutions: ``tiny`` (the report's smoke test: numbers without meaning), ``report`` (the
@@ -94,6 +95,8 @@ def run_study(preset: Preset, *, seed: int = 0, store: str | os.PathLike | None 
               scheduler: str | None = None, workers: int | None = None, progress: bool = True) -> dict[str, Any]:
     """Run ``preset``: returns the results (``monte_carlo`` per case key, ``one_at_a_time``, ``budget``, ``si``)."""
     t0 = time.perf_counter()
+    for f in preset.budget_factors:  # refuse a multiple that makes a tolerance invalid before any run
+        Tolerances().scaled(f)
     run = {"store": store, "inline": inline, "scheduler": scheduler, "workers": workers, "progress": progress}
     mc = {}
     for case in preset.cases:

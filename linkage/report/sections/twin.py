@@ -18,6 +18,31 @@ from linkage.report.tasks import Context, fmt
 # =================================================================== twin versus ODE
 
 
+def _prefill_in_parallel(ctx: Context, cases: list[tuple[str, str, float]]) -> None:
+    """Compute the comparison's parameter sets in parallel processes into their caches (full: two sets).
+
+    Each set's parts land in ``compare/KEY/cache``, where :func:`linkage.compare.run_comparison`
+    then reads them back; with one set, ``workers = 1`` or a Dask scheduler (whose workers run the
+    sweeps) nothing is done here. A failure is logged and left to the serial run, which computes
+    whatever is missing.
+    """
+    if len(cases) < 2 or ctx.workers == 1 or ctx.scheduler is not None:
+        return
+    from linkage.compare.parallel import run_cases
+
+    n = len(cases) if ctx.workers is None else min(ctx.workers, len(cases))
+    preset = "smoke" if ctx.res.name == "tiny" else ("quick" if ctx.res.compare_quick else "full")
+    jobs = [(torque, mu, C.NU, tuple(ctx.res.compare_parts)) for _key, torque, mu in cases]
+    dirs = [ctx.out / "compare" / key / "cache" for key, _t, _mu in cases]
+    ctx.log(f"  the comparison's {len(cases)} parameter sets in {n} processes ...")
+    try:
+        run_cases(jobs, preset, dirs, n)
+    except Exception as exc:
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        ctx.log(f"  (in parallel: {type(exc).__name__}: {exc}; computing one after the other)")
+
+
 def twin_vs_ode(ctx: Context) -> Section:
     """The comparison of the twin with the reduced equations (``linkage.compare.run_comparison``)."""
     sec = Section("compare", "The twin versus the reduced equations",
@@ -30,6 +55,7 @@ def twin_vs_ode(ctx: Context) -> Section:
     cases = [("compare_self", "self", C.MU_SELF)]
     if ctx.res.name == "full":
         cases.append(("compare_energy", "energy", C.MU_ENERGY))
+    _prefill_in_parallel(ctx, cases)
     for key, torque, mu in cases:
         out_dir = ctx.out / "compare" / key
         out_dir.mkdir(parents=True, exist_ok=True)

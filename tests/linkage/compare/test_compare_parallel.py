@@ -45,3 +45,8 @@ def test_parallel_cases_equal_the_serial_ones_and_share_the_cache(tmp_path):
 def test_workers_must_be_a_positive_integer(bad):
     with pytest.raises(ValueError, match="workers must be an integer >= 1"):
         check_workers(bad)
+
+
+def test_one_cache_folder_or_one_per_job(tmp_path):
+    with pytest.raises(ValueError, match="one per job"):
+        run_cases(JOBS, "smoke", [tmp_path], workers=2)

@@ -133,7 +133,13 @@ def test_the_ideal_twins_angles_are_converged_at_the_default_alignment():
     assert np.max(np.abs(phi(20.0, 60.0) - ref)) > 2e-2       # measured: 0.2 rad at the span's end
 
 
-def test_monte_carlo_resumes_from_its_store(tmp_path, monkeypatch):
+@pytest.fixture
+def no_check(monkeypatch):
+    """Fake devices need no stationarity check (the real one runs the engine; its own tests hold it)."""
+    monkeypatch.setattr(mcm.stationarity, "check", lambda recs, *a, **k: recs)
+
+
+def test_monte_carlo_resumes_from_its_store(tmp_path, monkeypatch, no_check):
     calls = []
 
     def fake(case, tol, settings, seed, index):
@@ -223,7 +229,7 @@ def test_samples_for_confidence_is_the_fewest_all_pass_devices_that_reach_the_bo
         mcm.samples_for_confidence(1.0)
 
 
-def test_budget_takes_devices_per_multiple_and_says_where_it_is_bracketed(monkeypatch):
+def test_budget_takes_devices_per_multiple_and_says_where_it_is_bracketed(monkeypatch, no_check):
     from linkage.robustness.results import budget_sentence, budget_table
 
     def fake(case, tol, settings, seed, index):
@@ -262,3 +268,20 @@ def test_assembly_limit_is_where_the_closure_check_starts_to_fail():
     assert assembly_limit("axle", case, top=0.05) is None
     with pytest.raises(ValueError, match="does not change the geometry"):
         assembly_limit("axle_friction", case)
+
+
+def test_a_budget_multiple_that_breaks_a_tolerance_is_refused_before_any_device(monkeypatch):
+    from linkage.robustness.study import PRESETS, Preset, run_study
+
+    def boom(*a):
+        raise AssertionError("a device ran")
+
+    monkeypatch.setattr(mcm, "sample_device", boom)
+    with pytest.raises(ValueError, match="disk_inertia"):
+        mcm.budget(CASE, (1.0, 100.0), samples=2, settings=TINY, inline=True, progress=False)
+    bad = Preset("bad", 1, TINY, {"axle_friction": (0.3,)}, (1.0, 100.0), 1, cases=CASES[:1], ideal_seeds=0)
+    with pytest.raises(ValueError, match="disk_inertia"):
+        run_study(bad, inline=True, progress=False)
+    for p in PRESETS.values():  # the shipped presets are valid
+        for f in p.budget_factors:
+            Tolerances().scaled(f)
