@@ -131,6 +131,19 @@ def fate_of(rec: dict[str, Any]) -> str:
     return f
 
 
+def start(case: Case, imp: Imperfections, settings: Settings, seed: int) -> tuple[Any, np.ndarray]:
+    """(the device's system, its state after the settle): the ideal twin's ``transient`` from ``initial_state(seed)``, then the device's ``settle``."""
+    s = settings
+    ideal = device(case, None)
+    x0 = ideal.initial_state(seed)
+    if s.transient > 0:
+        x0 = ideal.advance(x0, 0.0, s.dt, max(1, round(s.transient / s.dt)))
+    sys_ = ideal if imp.is_ideal else device(case, imp)
+    if s.settle > 0:
+        x0 = sys_.advance(x0, 0.0, s.dt, max(1, round(s.settle / s.dt)))
+    return sys_, x0
+
+
 def measure(case: Case, imperfections: Imperfections | None, settings: Settings, seed: int) -> dict[str, Any]:
     """Measure one device; a failing engine gives ``{"fate": "failed", "error": ...}``, a geometry without closure ``"does not assemble"``.
 
@@ -150,13 +163,7 @@ def measure(case: Case, imperfections: Imperfections | None, settings: Settings,
     rec: dict[str, Any] = {"seed": int(seed), "case": case.as_dict(), "imperfections": imp.nonzero()}
     s = settings
     try:
-        ideal = device(case, None)
-        x0 = ideal.initial_state(seed)
-        if s.transient > 0:
-            x0 = ideal.advance(x0, 0.0, s.dt, max(1, round(s.transient / s.dt)))
-        sys_ = ideal if imp.is_ideal else device(case, imp)
-        if s.settle > 0:
-            x0 = sys_.advance(x0, 0.0, s.dt, max(1, round(s.settle / s.dt)))
+        sys_, x0 = start(case, imp, s, seed)
         lya = analysis.lyapunov_spectrum(sys_, x0, dt=s.dt, T=s.T, ortho_every=s.ortho_every, nseg=s.blocks,
                                          tangent_transient=s.tangent_transient, seed=seed)
         orbit = analysis.sample_orbit(sys_, x0, dt=s.dt, T=s.T, every=s.ortho_every)

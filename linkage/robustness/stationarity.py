@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from linkage.robustness.measure import W_REST_FRACTION, Settings, device
+from linkage.robustness.measure import W_REST_FRACTION, Settings, start
 from linkage.robustness.tolerances import Case
 from linkage.twin.imperfections import Imperfections
 
@@ -78,13 +78,7 @@ def stationarity(case: Case, imperfections: Imperfections | None, settings: Sett
     s = settings
     imp = imperfections if imperfections is not None else Imperfections()
     try:
-        ideal = device(case, None)
-        x = ideal.initial_state(seed)
-        if s.transient > 0:
-            x = ideal.advance(x, 0.0, s.dt, max(1, round(s.transient / s.dt)))
-        sys_ = ideal if imp.is_ideal else device(case, imp)
-        if s.settle > 0:
-            x = sys_.advance(x, 0.0, s.dt, max(1, round(s.settle / s.dt)))
+        sys_, x = start(case, imp, s, seed)
         every = max(1, round(0.1 / s.dt))  # a sample every 0.1 time units
         n = round(WINDOW / (every * s.dt))
         W = np.empty(2 * n)
